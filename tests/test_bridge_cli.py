@@ -250,8 +250,30 @@ def read_pnml_dekker():
 def test_a_witness_that_does_not_validate_turns_the_answer_unknown(monkeypatch) -> None:
     from pnrd_formal.bridge import answers, plans
 
-    monkeypatch.setattr(plans, "validate", lambda d, p, steps: (False, "step 3 not applicable"))
+    # the validator runs in a forked child, which inherits the patch
+    monkeypatch.setattr(plans, "_validate_read", lambda upp, d, p, steps: (False, "step 3 not applicable"))
     ans = answers.check_task(str(COMP / "gripper" / "domain.pddl"), str(COMP / "gripper" / "prob01.pddl"),
                              method="explicit", timeout=60)
     assert ans.result.verdict.value == "UNKNOWN" and "does not validate" in ans.result.reason
     assert ans.plan_valid is False
+
+
+def test_timeout_bounds_the_validation_too(monkeypatch) -> None:
+    """A validator slower than --timeout is cut at the deadline: the TRUE stays (the witness replays on the net),
+    the plan is marked not validated with the reason, and the call ends within its limit."""
+    import time
+
+    from pnrd_formal.bridge import answers, plans
+
+    def slow_read(d, p):
+        time.sleep(60)
+        raise AssertionError("not reached")
+
+    monkeypatch.setattr(plans, "_read", slow_read)
+    t0 = time.perf_counter()
+    ans = answers.check_task(str(COMP / "gripper" / "domain.pddl"), str(COMP / "gripper" / "prob01.pddl"),
+                             method="explicit", timeout=3)
+    took = time.perf_counter() - t0
+    assert ans.result.verdict.value == "TRUE" and ans.plan_valid is None
+    assert "not validated against the domain within --timeout" in ans.validation
+    assert took < 3 + 3, took  # the kernels' loading (not counted) and the child's teardown on top

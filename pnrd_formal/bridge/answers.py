@@ -75,18 +75,33 @@ def sizes(tn) -> dict[str, Any]:
 def check_task(domain: str, problem: str, *, method: str = "auto", timeout: float = 10.0,
                max_states: int | None = None, max_bytes: int | None = None, max_ground: int | None = None,
                max_nodes: int | None = None, domain_text: str | None = None) -> TaskAnswer:
-    """Answer "is there a plan?" with the checker (module doc)."""
-    from pnrd_formal.bridge.plans import firing_to_plan, plan_cost, validate
-    from pnrd_formal.check.portfolio import check_properties
+    """Answer "is there a plan?" with the checker (module doc).
 
+    ``timeout`` bounds the whole call: reading, grounding and encoding the task, the check, and the plan's
+    validation, which reads the texts in a child process while the check runs and is killed at the deadline
+    (:class:`~pnrd_formal.bridge.plans.BackgroundValidator`). A plan not validated in time keeps its TRUE -- the
+    witness was replayed on the net -- and says so (``plan_valid`` None, ``validation`` the reason); the
+    compiled kernels' loading is not counted (as in ``check``).
+    """
+    from pnrd_formal.bridge.plans import BackgroundValidator, firing_to_plan, plan_cost
+    from pnrd_formal.check import methods
+    from pnrd_formal.check.portfolio import check_properties
+    from pnrd_formal.limits import check_timeout
+
+    timeout = check_timeout(timeout)
+    t0 = time.perf_counter()
     dtext, ptext, tn = build(domain, problem, max_ground=max_ground, max_nodes=max_nodes, domain_text=domain_text)
-    (res,) = check_properties(tn.net, [tn.prop], method=method, timeout=timeout, max_states=max_states,
-                              max_bytes=max_bytes)
-    info = sizes(tn)
-    if res.verdict != Verdict.TRUE:
-        return TaskAnswer(res, info)
-    steps = tuple(firing_to_plan(tn, res.evidence.trace))
-    ok, why = validate(dtext, ptext, steps)
+    t0 += methods.warm()  # loading (or compiling) the kernels is outside the clock
+    deadline = t0 + timeout
+    with BackgroundValidator(dtext, ptext) as validator:  # reads the texts while the checker searches
+        (res,) = check_properties(tn.net, [tn.prop], method=method,
+                                  timeout=max(1e-3, deadline - time.perf_counter()), max_states=max_states,
+                                  max_bytes=max_bytes, started=time.perf_counter())
+        info = sizes(tn)
+        if res.verdict != Verdict.TRUE:
+            return TaskAnswer(res, info)
+        steps = tuple(firing_to_plan(tn, res.evidence.trace))
+        ok, why = validator.validate(steps, deadline)
     if ok is False:  # the witness replays on the net but is no plan: never report that as TRUE
         res = PropertyResult(res.id, Verdict.UNKNOWN, res.method, res.seconds, NO_EVIDENCE,
                              f"the witness does not validate as a plan against the domain: {why}")

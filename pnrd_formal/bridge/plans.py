@@ -99,20 +99,94 @@ def validate(domain_text: str, problem_text: str, plan: Sequence[Step]) -> tuple
     when neither can read them (the reason says why): that is no verdict on the plan, and callers
     must not report one.
     """
-    from pnrd_formal.bridge.up_adapter import parse_pddl, validate_plan
+    return _validate_read(_read(domain_text, problem_text), domain_text, problem_text, plan)
+
+
+def _read(domain_text: str, problem_text: str):
+    """unified-planning's problem of the texts, or the exception that says why it cannot read them."""
+    from pnrd_formal.bridge.up_adapter import parse_pddl
     from pnrd_formal.errors import EngineUnavailable
 
     try:
-        upp = parse_pddl(domain_text, problem_text)
+        return parse_pddl(domain_text, problem_text)
     except (InputError, EngineUnavailable) as exc:
+        return exc
+
+
+def _validate_read(upp, domain_text: str, problem_text: str, plan: Sequence[Step]) -> tuple[bool | None, str]:
+    from pnrd_formal.bridge.up_adapter import validate_plan
+
+    if isinstance(upp, Exception):
         ok, why = validate_pyperplan(domain_text, problem_text, plan)
         if ok is None:
-            return None, f"unified-planning cannot validate: {exc}; nor pyperplan: {why}"
+            return None, f"unified-planning cannot validate: {upp}; nor pyperplan: {why}"
         return ok, f"validated by pyperplan's parser and grounder (unified-planning cannot read the task){why}"
     try:
         return validate_plan(upp, plan)
     except Exception as exc:  # noqa: BLE001 - an engine that cannot take the problem kind gives no verdict
         return None, f"unified-planning cannot validate: {type(exc).__name__}: {str(exc)[:200]}"
+
+
+class BackgroundValidator:
+    """:func:`validate` in a forked child that reads the texts *while the caller searches* for the plan.
+
+    unified-planning's reader takes 10-15 s on a 200 kB domain (petri-net-alignment's); started
+    before the check, it has read them by the time a plan arrives, on the machine's other core.
+    :meth:`validate` waits until ``deadline`` (a :func:`time.perf_counter` instant) and no longer:
+    past it the answer is ``None`` with the reason. The child is killed by :meth:`close` (a
+    ``with`` block calls it).
+    """
+
+    def __init__(self, domain_text: str, problem_text: str) -> None:
+        import multiprocessing
+
+        ctx = multiprocessing.get_context("fork")
+        self._plans_in, self._plans_out = ctx.Pipe(duplex=False)
+        self._answers_in, self._answers_out = ctx.Pipe(duplex=False)
+        self._proc = ctx.Process(target=_validator, args=(domain_text, problem_text, self._plans_in,
+                                                          self._answers_out), daemon=True)
+        self._proc.start()
+        self._plans_in.close()
+        self._answers_out.close()
+
+    def validate(self, plan: Sequence[Step], deadline: float) -> tuple[bool | None, str]:
+        import time
+
+        t0 = time.perf_counter()
+        try:
+            self._plans_out.send(list(plan))
+            if self._answers_in.poll(max(0.0, deadline - t0)):
+                return self._answers_in.recv()
+        except (EOFError, OSError) as exc:
+            return None, f"the validator ended without an answer ({type(exc).__name__})"
+        return None, (f"not validated against the domain within --timeout (unified-planning had not answered "
+                      f"{time.perf_counter() - t0:.1f} s after the plan was found)")
+
+    def close(self) -> None:
+        if self._proc.is_alive():
+            self._proc.kill()
+        self._proc.join()
+        self._plans_out.close()
+        self._answers_in.close()
+
+    def __enter__(self) -> "BackgroundValidator":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _validator(domain_text: str, problem_text: str, plans, answers) -> None:
+    """The child of :class:`BackgroundValidator`: read the texts, then validate the plan sent (if any)."""
+    upp = _read(domain_text, problem_text)
+    try:
+        plan = plans.recv()
+    except EOFError:
+        return
+    try:
+        answers.send(_validate_read(upp, domain_text, problem_text, plan))
+    except Exception as exc:  # noqa: BLE001 - any failure is no verdict, reported as such
+        answers.send((None, f"the validator failed: {type(exc).__name__}: {str(exc)[:200]}"))
 
 
 def validate_pyperplan(domain_text: str, problem_text: str, plan: Sequence[Step]) -> tuple[bool | None, str]:

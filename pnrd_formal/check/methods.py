@@ -58,11 +58,12 @@ class Method:
 
 
 #: every method, in the order ``auto`` runs them: cheapest proof first, then the search that decides what fits,
-#: then the deep witnesses, then the solver-based witnesses and proofs
+#: then the deep witnesses (guided, then random), then the solver-based witnesses and proofs
 METHODS: dict[str, Method] = {m.name: m for m in (
     Method("state-equation", "pnrd_formal.check.state_equation", "unreachable", 0.15,
            {"state-equation": "STATE_EQUATION", "state-equation+traps": "STATE_EQUATION TRAPS"}, share_large=0.5),
     Method("explicit", "pnrd_formal.check.explicit", "both", 0.6, {"explicit": "EXPLICIT"}),
+    Method("best-first", "pnrd_formal.check.best_first", "reachable", 0.6, {"best-first": "EXPLICIT HEURISTIC"}),
     Method("walk", "pnrd_formal.check.walk", "reachable", 0.3, {"walk": "RANDOM_WALK"}),
     Method("bmc", "pnrd_formal.check.bmc", "reachable", 0.5, {"bmc": "BMC SAT_SMT"}, child=True),
     Method("induction", "pnrd_formal.check.induction", "unreachable", 1.0,
@@ -97,9 +98,10 @@ def warm() -> float:
     """
     t0 = time.perf_counter()
     from pnrd_formal import jit
-    from pnrd_formal.check import _certificate_jit, _explicit_jit, _graph_jit, _walk_jit
+    from pnrd_formal.check import _best_first_jit, _certificate_jit, _explicit_jit, _graph_jit, _walk_jit
 
-    jit.announce("checker's kernels", jit.kernels_of(_explicit_jit, _walk_jit, _graph_jit, _certificate_jit))
+    jit.announce("checker's kernels", jit.kernels_of(_explicit_jit, _best_first_jit, _walk_jit, _graph_jit,
+                                                           _certificate_jit))
     for m in METHODS.values():
         hook = getattr(importlib.import_module(m.module), "warm", None)  # the methods with compiled kernels
         if hook is not None:

@@ -10,7 +10,8 @@ takes
   ``ReachabilityDeadlock`` adds the question EF deadlock.
 
 Entrants are the planners of the registry and the checker's methods, ``check:auto``,
-``check:explicit``, ``check:walk``, ``check:state-equation``, ``check:bmc``, ``check:induction``.
+``check:explicit``, ``check:best-first``, ``check:walk``, ``check:state-equation``, ``check:bmc``,
+``check:induction`` (every method of the checker's registry).
 Both sides answer every instance kind across the bridge: the checker on a task's net, a planner on
 a net's PDDL (or on the 4op encoding of a blocks instance). Every row's ``valid`` is a re-check by
 a second path: a plan validated by unified-planning against the user's own domain (or by
@@ -29,9 +30,10 @@ from typing import Any
 
 from pnrd_formal.errors import InputError
 
-#: the checker's methods as experiment entrants
-CHECK_ENTRANTS = ("check:auto", "check:explicit", "check:walk", "check:state-equation", "check:bmc",
-                  "check:induction")
+from pnrd_formal.check.methods import CHOICES as _CHECK_METHODS
+
+#: the checker's methods as experiment entrants (its registry's choices: the portfolio, then every method)
+CHECK_ENTRANTS = tuple(f"check:{m}" for m in _CHECK_METHODS)
 
 #: checker methods whose witnesses are shortest (breadth first; BMC deepens one step at a time)
 SHORTEST = {"explicit", "bmc"}
