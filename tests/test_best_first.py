@@ -144,3 +144,23 @@ def test_limits_hold(limit):
     else:
         ans = best_first.search(net, b, deadline=t0 + 60, max_bytes=200_000)
         assert ans.answer == Reach.UNKNOWN and ans.reason.startswith("memory limit")
+
+
+def test_the_clock_is_read_between_children_on_a_wide_net():
+    """3,000 transitions enabled at every marking, each child scored over 12,000 arcs: one expansion takes far longer
+    than the time left, so the deadline must be looked at between children (an overrun of seconds otherwise)."""
+    n = 3000
+    places = [f"idle{i}" for i in range(n)] + [f"busy{i}" for i in range(n)]
+    arcs = []
+    for i in range(n):
+        arcs += [(f"idle{i}", f"go{i}", 1), (f"go{i}", f"busy{i}", 1), (f"busy{i}", f"back{i}", 1),
+                 (f"back{i}", f"idle{i}", 1)]
+    net = PetriNet.from_arcs("wide", places, [f"go{i}" for i in range(n)] + [f"back{i}" for i in range(n)], arcs,
+                             {f"idle{i}": 1 for i in range(n)})
+    # more busy processes than there are: the relaxation cannot see it, so no marking scores 0
+    b = bind(Compare("ge", TokensCount(tuple(f"busy{i}" for i in range(n))), IntConst(n + 1)), net)
+    best_first.warm()
+    t0 = time.perf_counter()
+    ans = best_first.search(net, b, deadline=t0 + 0.5)
+    assert ans.answer == Reach.UNKNOWN and ans.reason.startswith("time limit")
+    assert time.perf_counter() - t0 < 0.5 + 0.5

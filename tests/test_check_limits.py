@@ -102,7 +102,8 @@ def test_a_child_passes_its_exception_back():
 
 
 def test_check_bounds_every_property_and_the_whole_run(tmp_path, big):
-    """The user's view: ``check --timeout 2`` on the large net; reading the files counts against the run."""
+    """The user's view: ``check --timeout 2`` on the large net bounds the whole command; reading the files counts
+    against the run."""
     save_pnml(big, tmp_path / "model.pnml")
     n = 3000
     props = [Property("hard-ef", Formula(Quantifier.EF, BoolOp("and", (_busy(n, 1500), Compare(
@@ -122,5 +123,34 @@ def test_check_bounds_every_property_and_the_whole_run(tmp_path, big):
     for r in results:
         assert r["seconds"] < 2 + CLI_SLACK_S, r
         assert r["verdict"] in ("TRUE", "FALSE", "UNKNOWN")
-    # no verdict is asserted: which ones fit in 2 s depends on the machine; that each is bounded does not
-    assert wall < 3 * 2 + 2 * CLI_SLACK_S, wall
+    # no verdict is asserted: which ones fit in 2 s depends on the machine; that the run is bounded does not
+    assert sum(r["seconds"] for r in results) < 2 + 1.0, results
+    assert wall < 2 + CLI_SLACK_S, wall
+
+
+def test_a_total_is_shared_by_the_properties_left(monkeypatch):
+    """``total`` (check's --timeout): property k of N gets the time left over the N - k left, so the run ends by the
+    total; a property that answers at once leaves its share to the later ones. Without ``total`` (the broken
+    variant, per property) the same run takes N times as long."""
+    from pnrd_formal.check import portfolio
+
+    spent: list[float] = []
+
+    def waits_out(session, prop, *, method, timeout, deadline):
+        t = time.perf_counter()
+        if prop.id != "quick":
+            time.sleep(max(0.0, deadline - t))
+        spent.append(time.perf_counter() - t)
+        return None
+
+    monkeypatch.setattr(portfolio, "check_property", waits_out)
+    net = PetriNet.from_arcs("n", ["p"], ["t"], [("p", "t", 1)], {"p": 1})
+    props = [Property(i, None) for i in ("quick", "a", "b", "c")]
+    t0 = time.perf_counter()
+    portfolio.check_properties(net, props, timeout=2.0, started=t0, total=2.0)
+    assert time.perf_counter() - t0 < 2.0 + 0.3
+    assert spent[0] < 0.1 and all(abs(s - 2.0 / 3) < 0.15 for s in spent[1:]), spent
+    spent.clear()
+    t0 = time.perf_counter()
+    portfolio.check_properties(net, props[:3], timeout=0.5, started=t0)
+    assert time.perf_counter() - t0 > 2 * 0.5 - 0.1  # per property: the limits add up

@@ -112,28 +112,36 @@ def check_task(domain: str, problem: str, *, method: str = "auto", timeout: floa
 
 def plan_net_properties(net, properties: Sequence, planner: str, *, timeout: float = 10.0, bound: int | None = None,
                         progress=None) -> tuple[PropertyResult, ...]:
-    """Answer each EF/AG property of ``net`` with ``planner`` on its PDDL encoding (module doc)."""
+    """Answer each EF/AG property of ``net`` with ``planner`` on its PDDL encoding (module doc).
+
+    ``timeout`` bounds the whole call: proving a bound first, then each property the time left over the properties
+    left."""
     from pnrd_formal.bridge.net_to_task import choose_bound
     from pnrd_formal.bridge.planners import ENGINES, engine_available
     from pnrd_formal.errors import InputError
     from pnrd_formal.limits import check_timeout
 
     timeout = check_timeout(timeout)
+    end = time.perf_counter() + timeout
     if planner not in ENGINES:
         raise InputError(f"unknown planner {planner!r} (choose from {', '.join(ENGINES)})", where="--planner")
     ok, why = engine_available(planner)
-    k, source, bound_why = choose_bound(net, bound, min(timeout, 10.0))
+    properties = tuple(properties)
+    k, source, bound_why = choose_bound(net, bound, min(timeout / 2, 10.0))
     out = []
-    for prop in properties:
+    for i, prop in enumerate(properties):
         t0 = time.perf_counter()
+        share = max(0.0, end - t0) / (len(properties) - i)
         if prop.formula is None:
             r = _unknown(prop, planner, t0, f"unsupported: {prop.unsupported}")
         elif not ok:
             r = _unknown(prop, planner, t0, why)
         elif k is None:
             r = _unknown(prop, planner, t0, bound_why)
+        elif share < 0.05:
+            r = _unknown(prop, planner, t0, "not run (time limit: --timeout is spent)")
         else:
-            r = _plan_one(net, prop, planner, k, source, timeout, t0)
+            r = _plan_one(net, prop, planner, k, source, share, t0)
         out.append(r)
         if progress is not None:
             progress(r)

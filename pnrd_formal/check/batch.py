@@ -54,7 +54,7 @@ def check_model(model: str, net_path: str, property_files: tuple[str, ...], meth
         for f in property_files:
             props = read_properties(f)
             for r in check_properties(net, props, method=method, timeout=timeout, max_states=max_states,
-                                      max_bytes=max_bytes, started=started):
+                                      max_bytes=max_bytes, started=started, total=timeout):
                 rows.append({"model": model, "file": Path(f).name, **r.to_json()})
             started = None  # the next file's clock starts when it does
         return {"model": model, "error": "", "results": rows}

@@ -40,10 +40,11 @@ from pnrd_formal.limits import CheckLimits
 from pnrd_formal.petri.net import PetriNet
 
 _INT64_MAX = (1 << 63) - 1
-#: bytes a stored marking costs beyond its packed key (the key's bytes object, the seen-table entry, the parent
-#: and transition lists, its open-list entry), measured with tracemalloc on a 661-place net: 190-230
-NODE_OVERHEAD_BYTES = 256
-#: markings expanded between two looks at the clock
+#: bytes a stored marking costs beyond its packed key (the key's bytes object, the seen-table entry, the parent, depth
+#: and transition lists, its entries in the three open lists); tracemalloc's peak over the markings stored on depot
+#: pfile5's and pfile6's nets (10,402 and 12,468 markings, the net's arrays taken off) gave 420-490
+NODE_OVERHEAD_BYTES = 576
+#: markings expanded (and children scored) between two looks at the clock
 _CHECK_EVERY = 64
 #: pops the helpful list gets in a row after the best score improves (Fast Downward's boost, 1,000)
 _BOOST = 1000
@@ -292,7 +293,12 @@ def search(net: PetriNet, bound: Bound, *, deadline: float, max_bytes: int = Che
         arrays.score(jit, m)  # again: its relaxed plan marks the helpful transitions
         moves = np.sort(arrays.enabled(jit, m))  # in transition order, whatever the pivots
         helpful_moves = arrays.mark[moves] == arrays.stamp  # read now: scoring a child re-marks the array
-        for j, helpful in zip(moves.tolist(), helpful_moves.tolist()):
+        for n, (j, helpful) in enumerate(zip(moves.tolist(), helpful_moves.tolist())):
+            if n % _CHECK_EVERY == _CHECK_EVERY - 1 and time.perf_counter() >= deadline:
+                # a marking of a large net enables thousands of transitions, each child scored: the clock is read
+                # between children too
+                return unknown(f"time limit: no witness after {expanded:,} expansion(s), {len(keys):,} marking(s) "
+                               "stored")
             idx, val = arrays.delta[j]
             grows = val > 0
             if grows.any() and np.any(m[idx[grows]] > _INT64_MAX - val[grows]):

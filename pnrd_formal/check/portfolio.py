@@ -16,7 +16,8 @@ a method that runs out of its slice leaves the rest of the time to the next one.
 
 Time: each property has a deadline that bounds everything done for it; a run of N properties
 started at ``started`` (before the files were read) also ends by ``started + N * timeout``, so
-parsing the net counts against the first property's limit, not on top of the run's.
+parsing the net counts against the first property's limit, not on top of the run's; with a
+``total`` (``check --timeout``) the whole run ends by ``started + total``, the properties sharing it.
 """
 
 from __future__ import annotations
@@ -271,20 +272,29 @@ def check_property(session: Session, prop: Property, *, method: str = "auto", ti
 
 def check_properties(net: PetriNet, properties: Iterable[Property], *, method: str = "auto", timeout: float = 10.0,
                      max_states: int | None = None, max_bytes: int | None = None, started: float | None = None,
+                     total: float | None = None,
                      progress: Callable[[PropertyResult], None] | None = None) -> tuple[PropertyResult, ...]:
     """Answer every property of a file on ``net`` (each within ``timeout`` seconds), sharing one session.
 
     ``started`` (a perf_counter instant) is when the run began: property k (from 0) must end by
-    ``started + (k + 1) * timeout`` as well as within its own ``timeout``. By default the compiled
-    kernels are loaded first and the run begins after that (the CLI does the same itself).
+    ``started + (k + 1) * timeout`` as well as within its own ``timeout``. With ``total``, the
+    whole run also ends by ``started + total``: each property gets the time left divided by the
+    properties left (what an early one does not use goes to the later ones) -- ``check``'s
+    ``--timeout`` is that total. By default the compiled kernels are loaded first and the run
+    begins after that (the CLI does the same itself).
     """
     if started is None:
         methods.warm()  # the compiled kernels load (or compile, once per installation) before the clock starts
         started = time.perf_counter()
     session = Session(net, max_states=max_states, max_bytes=max_bytes)
+    props = tuple(properties)
     out = []
-    for k, prop in enumerate(properties):
-        r = check_property(session, prop, method=method, timeout=timeout, deadline=started + (k + 1) * timeout)
+    for k, prop in enumerate(props):
+        deadline = started + (k + 1) * timeout
+        if total is not None:
+            now = time.perf_counter()
+            deadline = min(deadline, now + max(0.0, started + total - now) / (len(props) - k))
+        r = check_property(session, prop, method=method, timeout=timeout, deadline=deadline)
         out.append(r)
         if progress is not None:
             progress(r)

@@ -43,9 +43,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--properties", metavar="FILE.xml", help="MCC property-set file (with --net)")
     p.add_argument("--state-space", action="store_true", help="report the StateSpace examination instead")
     p.add_argument("--method", choices=CHOICES, default="auto", help="auto (portfolio, default) or one method")
-    p.add_argument("--timeout", type=timeout_seconds, default=10.0, metavar="S",
-                   help="seconds per property, reading the files included: N properties end within N x S "
-                        "(default 10; for --state-space, the whole enumeration)")
+    p.add_argument("--timeout", type=timeout_seconds, default=60.0, metavar="S",
+                   help="seconds for the whole command, reading the files included (default 60): the properties "
+                        "share it, each the time left over the properties left; with --folder, per property file "
+                        "of a model; with --state-space, the enumeration")
     p.add_argument("--max-states", type=positive_int, default=None, metavar="N",
                    help="most markings the explicit search stores (default 20,000,000)")
     p.add_argument("--max-memory", type=positive_int, default=1024, metavar="MiB",
@@ -178,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
             sys.stderr.flush()
 
     results = check_properties(net, props, method=args.method, timeout=args.timeout, max_states=args.max_states,
-                               max_bytes=_max_bytes(args), started=started, progress=progress)
+                               max_bytes=_max_bytes(args), started=started, total=args.timeout, progress=progress)
     if show:
         sys.stderr.write("\r\033[K")
     records = [r.to_json() for r in results]
