@@ -1,9 +1,10 @@
 """Numba kernels of the best-first search (imported only by :mod:`pnrd_formal.check.best_first`).
 
 One call evaluates the relaxed-plan heuristic (FF's, over the net read as a delete-free task:
-a place once marked stays marked, weights and inhibitors ignored) on a marking and returns the
-enabled transitions with their successors. Every loop is linear in the net's arcs, so a call
-takes tens of microseconds on a net of thousands of transitions.
+a place once marked stays marked, weights and inhibitors ignored) on a marking; the enabled
+transitions come from the kernel's rule (:func:`pnrd_formal.petri._firing_jit.enabled_list`).
+Every loop is linear in the net's arcs: a call takes tens of microseconds on a net of thousands
+of transitions (70 us on depot pfile6's 438 places, 3,033 transitions, 31,986 arcs).
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ from numba import njit
 
 from pnrd_formal import jit  # noqa: F401  (before the kernels: where numba caches them)
 
-from pnrd_formal.petri._firing_jit import enabled
 
 UNREACHED = np.iinfo(np.int64).max
 
@@ -143,24 +143,3 @@ def heuristic(m, pre_ptr, pre_idx, post_ptr, post_idx, cons_ptr, cons_tr, chg_pt
     layers(m, pre_ptr, pre_idx, post_ptr, post_idx, cons_ptr, cons_tr, place_layer, tr_layer, support, count, queue)
     return relaxed_plan(m, pre_ptr, pre_idx, tr_layer, support, chg_ptr, chg_tr, dis_ptr, row_ptr, co_idx, co_val,
                         row_bound, stamp, mark, stack)
-
-
-@njit(cache=True)
-def enabled_list(m, pre_ptr, pre_idx, pre_w, inh_ptr, inh_idx, inh_w, piv_ptr, piv_tr, free_tr, out):
-    """The transitions enabled in ``m`` (the kernel's rule), written to ``out``; how many. Only the transitions
-    whose first input ``m`` marks (``piv_*``) and those without inputs (``free_tr``) are tried."""
-    n = 0
-    p = m.shape[0]
-    for i0 in range(p + 1):
-        if i0 < p:
-            if m[i0] <= 0:
-                continue
-            lo, hi, arr = piv_ptr[i0], piv_ptr[i0 + 1], piv_tr
-        else:
-            lo, hi, arr = 0, free_tr.shape[0], free_tr
-        for q in range(lo, hi):
-            j = arr[q]
-            if enabled(m, j, pre_ptr, pre_idx, pre_w, inh_ptr, inh_idx, inh_w):
-                out[n] = j
-                n += 1
-    return n

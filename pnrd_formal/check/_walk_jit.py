@@ -7,7 +7,7 @@ from numba import njit
 
 from pnrd_formal import jit  # noqa: F401  (before the kernels: where numba caches them)
 
-from pnrd_formal.petri._firing_jit import enabled
+from pnrd_formal.petri._firing_jit import enabled_list
 
 OK, OVERFLOW = 0, 1
 INT64_MAX = np.iinfo(np.int64).max
@@ -34,19 +34,7 @@ def walk(m0, seed, rows, via, dead, pre_ptr, pre_idx, pre_w, d_ptr, d_idx, d_val
         rows[0, i] = m[i]
     k = 0
     while True:
-        ne = 0
-        for i0 in range(p + 1):
-            if i0 < p:
-                if m[i0] <= 0:
-                    continue
-                lo, hi, arr = piv_ptr[i0], piv_ptr[i0 + 1], piv_tr
-            else:
-                lo, hi, arr = 0, free_tr.shape[0], free_tr
-            for q in range(lo, hi):
-                j = arr[q]
-                if enabled(m, j, pre_ptr, pre_idx, pre_w, inh_ptr, inh_idx, inh_w):
-                    fireable[ne] = j
-                    ne += 1
+        ne = enabled_list(m, pre_ptr, pre_idx, pre_w, inh_ptr, inh_idx, inh_w, piv_ptr, piv_tr, free_tr, fireable)
         dead[k] = 1 if ne == 0 else 0
         if ne == 0 or k + 1 >= cap:
             return k + 1, OK

@@ -83,6 +83,9 @@ class _Arrays:
     """The net and the target in the arrays the kernels read."""
 
     def __init__(self, net: PetriNet, systems: list) -> None:
+        from pnrd_formal.petri._firing_jit import enabled_list  # numba loads with the kernels, not at import
+
+        self._enabled_list = enabled_list
         pre_ptr, pre_idx, pre_w, post_ptr, post_idx, _, inh_ptr, inh_idx, inh_w = (
             np.array(a, dtype=np.int64) for a in net.csr())
         np_, nt = len(net.places), len(net.transitions)
@@ -144,7 +147,7 @@ class _Arrays:
         return int(h)
 
     def enabled(self, jit, m: np.ndarray) -> np.ndarray:
-        n = jit.enabled_list(m, *self.pre, *self.inh, *self.pivots, self.out)
+        n = self._enabled_list(m, *self.pre, *self.inh, *self.pivots, self.out)
         return self.out[:n]
 
 
