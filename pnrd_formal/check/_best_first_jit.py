@@ -77,6 +77,12 @@ def _disjunct_plan(d, m, pre_ptr, pre_idx, tr_layer, support, chg_ptr, chg_tr, d
             s += co_val[a] * m[co_idx[a]]
         if s <= row_bound[r]:
             continue
+        # the row's deficit counts beyond its first token: a relaxed plan moves any number of tokens at once, the
+        # net one firing's worth a time (0 on a 1-safe net's rows, which are short by one token)
+        top_coef = 1
+        for a in range(row_ptr[r], row_ptr[r + 1]):
+            top_coef = max(top_coef, abs(co_val[a]))
+        size += (s - row_bound[r] + top_coef - 1) // top_coef - 1
         pick = -1
         for a in range(row_ptr[r], row_ptr[r + 1]):
             i = co_idx[a]
@@ -117,7 +123,8 @@ def relaxed_plan(m, pre_ptr, pre_idx, tr_layer, support, chg_ptr, chg_tr, dis_pt
 
     A violated row is supported by the earliest transition that moves one of its places the right way
     (``chg_*``: per place, its producers then its consumers, split at ``chg_ptr``'s odd entries); each chosen
-    transition's unmarked inputs by their first achievers. Returns (length, stamp): the best disjunct's plan is
+    transition's unmarked inputs by their first achievers; a violated row's deficit beyond its first token (in
+    firings' worth of its largest coefficient) is added. Returns (length, stamp): the best disjunct's plan is
     the transitions with ``mark[t] == stamp`` (stamps are fresh per disjunct, so ``mark`` is never cleared).
     """
     best = -1

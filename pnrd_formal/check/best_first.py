@@ -7,7 +7,9 @@ a delete-free task -- a place once marked stays marked, arc weights and inhibito
 against the target linearised into rows ``C·m ≤ d`` (:func:`~pnrd_formal.check.linear.dnf`): a
 violated row is supported by the earliest transition that moves one of its places the right way,
 each chosen transition's inputs by their first achievers, and the score is the number of
-transitions chosen (the best disjunct's). It is the planners' classic search, here on any P/T
+transitions chosen plus each violated row's deficit beyond its first token (a relaxed plan
+moves any number of tokens at once; on the contest's Kanban with 2,000 tokens a place this
+term is what leads the search) -- the best disjunct's. It is the planners' classic search, here on any P/T
 net and any linear target, so ``check`` answers planning tasks' goals (``check --domain``) and
 the contest's deep EF witnesses.
 
