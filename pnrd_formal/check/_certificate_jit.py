@@ -1,8 +1,10 @@
 """Numba kernels of the fixpoint re-checks (imported only by :mod:`pnrd_formal.check.graph_certificate`).
 
 Written apart from the fixpoint worklists (:mod:`pnrd_formal.check._graph_jit`): no queue, no
-counter, only each state's local condition read off its successor list. Each returns the first
-state that breaks a condition and the number of the condition it breaks (-1, 0 when none).
+counter, only each state's local condition read off its successor list. Each checks the rows
+``lo..hi`` (the caller walks the graph in pieces, its deadline looked at between them) and
+returns the first state that breaks a condition and the number of the condition it breaks
+(-1, 0 when none).
 """
 
 from __future__ import annotations
@@ -14,9 +16,9 @@ from pnrd_formal import jit  # noqa: F401  (before the kernels: where numba cach
 
 
 @njit(cache=True)
-def ex_check(succ_ptr, succ, phi, z, n):
+def ex_check(succ_ptr, succ, phi, z, lo, hi):
     """Z = E X φ: 1 when a state's membership differs from "some successor in φ"."""
-    for s in range(n):
+    for s in range(lo, hi):
         any_in = False
         for e in range(succ_ptr[s], succ_ptr[s + 1]):
             if phi[succ[e]]:
@@ -28,9 +30,9 @@ def ex_check(succ_ptr, succ, phi, z, n):
 
 
 @njit(cache=True)
-def eu_check(succ_ptr, succ, phi, psi, z, rank, n):
+def eu_check(succ_ptr, succ, phi, psi, z, rank, lo, hi):
     """Z = E[φ U ψ] (see graph_certificate.check_eu): conditions 1..5."""
-    for s in range(n):
+    for s in range(lo, hi):
         if psi[s] and not z[s]:
             return s, 1  # a ψ state outside
         if z[s] and not psi[s]:
@@ -54,9 +56,9 @@ def eu_check(succ_ptr, succ, phi, psi, z, rank, n):
 
 
 @njit(cache=True)
-def eg_check(succ_ptr, succ, phi, z, rank, ends, n):
+def eg_check(succ_ptr, succ, phi, z, rank, ends, lo, hi):
     """Z = E G φ with paths ending in ``ends`` (see graph_certificate.check_eg): conditions 1..4."""
-    for s in range(n):
+    for s in range(lo, hi):
         if z[s]:
             if not phi[s]:
                 return s, 1  # a member outside φ
@@ -83,7 +85,7 @@ def warm() -> None:
     ptr = np.array([0, 1, 1], dtype=np.int64)
     succ = np.array([1], dtype=np.int32)
     a = np.array([True, False])
-    r = np.array([0, 0], dtype=np.int64)
-    ex_check(ptr, succ, a, a, 2)
-    eu_check(ptr, succ, a, a, a, r, 2)
-    eg_check(ptr, succ, a, a, r, a, 2)
+    r = np.array([0, 0], dtype=np.int32)  # the fixpoints' ranks (graph.Graph)
+    ex_check(ptr, succ, a, a, 0, 2)
+    eu_check(ptr, succ, a, a, a, r, 0, 2)
+    eg_check(ptr, succ, a, a, r, a, 0, 2)

@@ -1,4 +1,4 @@
-"""Numba kernels over a complete reachability graph in CSR form (imported only by :mod:`pnrd_formal.check.graph`).
+"""Numba kernels over a reachability graph in CSR form (imported only by :mod:`pnrd_formal.check.graph`).
 
 The graph is ``succ[succ_ptr[s]:succ_ptr[s + 1]]``, the rows state ``s`` reaches by one
 firing (one entry a firing: a state reached by two transitions is listed twice), as
@@ -6,8 +6,12 @@ firing (one entry a firing: a state reached by two transitions is listed twice),
 its set and a *rank* per state, the order in which the worklist decided it: the certificate
 that :mod:`pnrd_formal.check.graph_certificate` re-checks state by state (a least fixpoint
 is proved by ranks that decrease along the edges that justify membership).
-"""
 
+The fixpoints are *resumable*: each kernel does a bounded piece -- a range of rows, or a
+worklist until a budget of edges -- on arrays the caller allocated and keeps, and returns
+where it stopped, so the caller looks at its deadline between two calls (a kernel call
+cannot be interrupted). The work arrays are int32: rows are below 2**31.
+"""
 from __future__ import annotations
 
 import numpy as np
@@ -17,89 +21,106 @@ from pnrd_formal import jit  # noqa: F401  (before the kernels: where numba cach
 
 
 @njit(cache=True)
-def reverse(succ_ptr, succ, n):
-    """The predecessor lists (CSR) of the graph: ``pred[pred_ptr[t]:pred_ptr[t + 1]]`` are the sources of t's edges."""
-    pred_ptr = np.zeros(n + 1, dtype=np.int64)
-    for e in range(succ.shape[0]):
-        pred_ptr[succ[e] + 1] += 1
-    for t in range(n):
-        pred_ptr[t + 1] += pred_ptr[t]
-    fill = pred_ptr[:-1].copy()
-    pred = np.empty(succ.shape[0], dtype=np.int32)
-    for s in range(n):
-        for e in range(succ_ptr[s], succ_ptr[s + 1]):
-            t = succ[e]
-            pred[fill[t]] = s
-            fill[t] += 1
-    return pred_ptr, pred
+def count_targets(succ, lo, hi, pred_ptr):
+    """The reverse index, pass 1 (edges ``lo..hi``): ``pred_ptr[t + 2]`` counts the edges into t."""
+    for e in range(lo, hi):
+        pred_ptr[succ[e] + 2] += 1
 
 
 @njit(cache=True)
-def exists_next(phi, succ_ptr, succ, n):
-    """EX φ: some successor satisfies φ (a state without successors: false)."""
-    out = np.zeros(n, dtype=np.bool_)
-    for s in range(n):
+def place_sources(succ_ptr, succ, lo, hi, pred_ptr, pred):
+    """The reverse index, pass 3 (rows ``lo..hi``), after pass 1's counts were summed in place: each edge s -> t is
+    written at ``pred_ptr[t + 1]``, which moves on; once every row is placed ``pred_ptr[:n + 1]`` are the offsets."""
+    for s in range(lo, hi):
+        for e in range(succ_ptr[s], succ_ptr[s + 1]):
+            t = succ[e] + 1
+            pred[pred_ptr[t]] = s
+            pred_ptr[t] += 1
+
+
+@njit(cache=True)
+def exists_next(phi, succ_ptr, succ, lo, hi, out):
+    """E X φ on rows ``lo..hi``: some successor satisfies φ (a state without successors: false)."""
+    for s in range(lo, hi):
+        hit = False
         for e in range(succ_ptr[s], succ_ptr[s + 1]):
             if phi[succ[e]]:
-                out[s] = True
+                hit = True
                 break
-    return out
+        out[s] = hit
 
 
 @njit(cache=True)
-def exists_until(phi, psi, pred_ptr, pred, n):
-    """E[φ U ψ] by a backward BFS from the ψ states through the φ states; rank = distance to ψ (-1 outside)."""
-    rank = np.full(n, -1, dtype=np.int64)
-    queue = np.empty(n, dtype=np.int64)
-    tail = 0
-    for s in range(n):
-        if psi[s]:
+def seed(goal, lo, hi, rank, queue, tail):
+    """E[φ U ψ], start (rows ``lo..hi``): each goal state gets rank 0 and joins the queue; returns the new tail."""
+    for s in range(lo, hi):
+        if goal[s]:
             rank[s] = 0
             queue[tail] = s
             tail += 1
-    head = 0
-    while head < tail:
+    return tail
+
+
+@njit(cache=True)
+def until_steps(phi, pred_ptr, pred, rank, queue, head, tail, budget):
+    """E[φ U ψ] by a backward BFS from the ψ states through the φ states (rank = distance to ψ, -1 outside), until the
+    queue is empty or about ``budget`` edges were walked; returns (head, tail)."""
+    work = 0
+    while head < tail and work < budget:
         t = queue[head]
         head += 1
-        for e in range(pred_ptr[t], pred_ptr[t + 1]):
+        a, b = pred_ptr[t], pred_ptr[t + 1]
+        work += b - a + 1
+        for e in range(a, b):
             s = pred[e]
             if rank[s] < 0 and phi[s]:
                 rank[s] = rank[t] + 1
                 queue[tail] = s
                 tail += 1
-    return rank >= 0, rank
+    return head, tail
 
 
 @njit(cache=True)
-def exists_globally(phi, dead, succ_ptr, succ, pred_ptr, pred, n):
-    """EG φ over maximal paths: the greatest Z ⊆ φ where each state is dead or has a successor in Z.
-
-    Counting: a φ state keeps the number of its edges into the candidate set; one that is not
-    dead and drops to 0 leaves, and its predecessors lose an edge. ``rank`` orders the states
-    outside Z: 0 for ¬φ, then 1, 2, ... in the order they left (every successor of a state
-    left before it).
-    """
-    inside = phi.copy()
-    cnt = np.zeros(n, dtype=np.int64)
-    for s in range(n):
+def count_inside(inside, phi, succ_ptr, succ, lo, hi, cnt):
+    """E G φ, start (rows ``lo..hi``): each candidate counts its edges into φ."""
+    for s in range(lo, hi):
         if inside[s]:
+            c = 0
             for e in range(succ_ptr[s], succ_ptr[s + 1]):
                 if phi[succ[e]]:
-                    cnt[s] += 1
-    rank = np.zeros(n, dtype=np.int64)
-    queue = np.empty(n, dtype=np.int64)
-    tail = 0
-    for s in range(n):
+                    c += 1
+            cnt[s] = c
+
+
+@njit(cache=True)
+def seed_out(inside, cnt, dead, lo, hi, queue, tail):
+    """E G φ, start (rows ``lo..hi``): a candidate that does not end and has no edge into φ leaves; returns the tail."""
+    for s in range(lo, hi):
         if inside[s] and cnt[s] == 0 and not dead[s]:
             inside[s] = False
             queue[tail] = s
             tail += 1
-    head = 0
-    while head < tail:
+    return tail
+
+
+@njit(cache=True)
+def globally_steps(inside, cnt, dead, pred_ptr, pred, rank, queue, head, tail, budget):
+    """E G φ over maximal paths: the greatest Z ⊆ φ where each state is dead or has a successor in Z.
+
+    Counting: a φ state keeps the number of its edges into the candidate set; one that is not
+    dead and drops to 0 leaves, and its predecessors lose an edge. ``rank`` orders the states
+    outside Z: 0 for ¬φ, then 1, 2, ... in the order they left (every successor of a state
+    left before it). Runs until the queue is empty or about ``budget`` edges were walked;
+    returns (head, tail).
+    """
+    work = 0
+    while head < tail and work < budget:
         t = queue[head]
         head += 1
         rank[t] = head
-        for e in range(pred_ptr[t], pred_ptr[t + 1]):
+        a, b = pred_ptr[t], pred_ptr[t + 1]
+        work += b - a + 1
+        for e in range(a, b):
             s = pred[e]
             if inside[s]:
                 cnt[s] -= 1
@@ -107,51 +128,30 @@ def exists_globally(phi, dead, succ_ptr, succ, pred_ptr, pred, n):
                     inside[s] = False
                     queue[tail] = s
                     tail += 1
-    return inside, rank
+    return head, tail
 
 
 @njit(cache=True)
-def shortest_path(start, goal, allowed, succ_ptr, succ, n):
-    """The rows of a shortest path from ``start`` to a ``goal`` state through ``allowed`` states (empty if none).
-
-    ``start`` and the inner states must be ``allowed``; the goal need not be.
-    """
-    par = np.full(n, -1, dtype=np.int64)
-    queue = np.empty(n, dtype=np.int64)
-    par[start] = start
-    queue[0] = start
-    tail = 1
-    head = 0
-    found = -1
-    if goal[start]:
-        found = start
-    while head < tail and found < 0:
+def path_steps(goal, allowed, succ_ptr, succ, par, queue, head, tail, budget):
+    """A BFS from ``queue[0]`` for a ``goal`` state through ``allowed`` states (parents in ``par``, -1 unseen), until
+    a goal is met, the queue is empty or about ``budget`` edges were walked; returns (head, tail, goal row or -1)."""
+    work = 0
+    while head < tail and work < budget:
         s = queue[head]
         head += 1
         if not allowed[s]:
             continue
-        for e in range(succ_ptr[s], succ_ptr[s + 1]):
+        a, b = succ_ptr[s], succ_ptr[s + 1]
+        work += b - a + 1
+        for e in range(a, b):
             t = succ[e]
             if par[t] < 0:
                 par[t] = s
                 if goal[t]:
-                    found = t
-                    break
+                    return head, tail, t
                 queue[tail] = t
                 tail += 1
-    if found < 0:
-        return np.empty(0, dtype=np.int64)
-    length = 1
-    s = found
-    while s != start:
-        s = par[s]
-        length += 1
-    out = np.empty(length, dtype=np.int64)
-    s = found
-    for k in range(length - 1, -1, -1):
-        out[k] = s
-        s = par[s]
-    return out
+    return head, tail, -1
 
 
 @njit(cache=True)

@@ -189,6 +189,9 @@ class Explorer:
         self.overflow = top > _INT64_MAX
         self.stopped = ""  # why the search cannot go on ('' while it can)
         self._by_place: dict[int, list[int]] | None = None
+        #: bytes each stored row costs beyond the store in a structure built over it (a reachability graph's edges and
+        #: work, set by :class:`~pnrd_formal.check.graph.Graph`): the search stores rows only within what that leaves
+        self.reserve_per_row = 0.0
         self.words = self.parent = self.dead = self.table = None
         try:
             self.code = compile_net(net)
@@ -269,7 +272,8 @@ class Explorer:
         """Grow the table so that ``need`` more rows keep it at most 40 % full (within the limits); False if it
         cannot grow at all."""
         slots = self.table.shape[0]
-        fit = int((self.max_bytes - self.batch_bytes - (self.count + need) * self._row_bytes()) // 4)
+        fit = int((self.max_bytes - self.batch_bytes - (self.count + need) * (self._row_bytes() + self.reserve_per_row))
+                  // 4)
         new = min(self.max_slots, fit, max(slots + 1, int((self.count + need) / _AFTER_GROW) + 1))
         if new <= slots:
             return False
@@ -283,8 +287,9 @@ class Explorer:
         return int(self.table.shape[0] * _GROW_LOAD)
 
     def _cap_now(self) -> int:
-        """Rows the store may hold now: the allocation, the table's load, the memory left beside table and batch."""
-        left = int((self.max_bytes - self.table.nbytes - self.batch_bytes) // self._row_bytes())
+        """Rows the store may hold now: the allocation, the table's load, the memory left beside table and batch (and
+        beside what a graph over the store reserves a row)."""
+        left = int((self.max_bytes - self.table.nbytes - self.batch_bytes) // (self._row_bytes() + self.reserve_per_row))
         return max(1, min(self.cap, int(self.table.shape[0] * _MAX_LOAD), left))
 
     def _pack(self, m: tuple[int, ...]) -> np.ndarray:
@@ -301,8 +306,9 @@ class Explorer:
         col = self.words[lo:hi, i // per]
         if self.bits == 64:
             return col.astype(np.int64)
-        mask = np.uint64((1 << self.bits) - 1)
-        return ((col >> np.uint64((i % per) * self.bits)) & mask).astype(np.int64)
+        out = np.right_shift(col, np.uint64((i % per) * self.bits))  # one array: shifted, masked, read as int64
+        np.bitwise_and(out, np.uint64((1 << self.bits) - 1), out=out)
+        return out.view(np.int64)
 
     def columns(self, lo: int, hi: int, *, max_cache_bytes: int | None = None) -> Columns:
         return Columns(hi - lo, lambda i: self.column(i, lo, hi), total=lambda ps: self.total(ps, lo, hi),
@@ -338,8 +344,10 @@ class Explorer:
     def dead_flags(self, lo: int = 0, hi: int | None = None) -> np.ndarray:
         """Whether each of rows ``lo..hi`` was expanded and has no successor (bool array)."""
         hi = self.expanded if hi is None else hi
-        r = np.arange(lo, hi, dtype=np.int64)
-        return ((self.dead[r >> 3] >> (r & 7).astype(np.uint8)) & 1).astype(bool)
+        if hi <= lo:
+            return np.zeros(0, dtype=bool)
+        bits = np.unpackbits(self.dead[lo >> 3:(hi + 7) >> 3], bitorder="little")  # one byte a row, no index arrays
+        return bits[lo & 7:(lo & 7) + hi - lo].view(bool)
 
     def _grow_batch(self, need: int) -> bool:
         """Make the batch hold the ``need`` successors of one marking; False past a quarter of the memory limit."""
@@ -423,7 +431,9 @@ class Explorer:
             need = int(out[3])
             if self.count + need <= self.cap and self._grow_table(need):
                 return True
-            self.stopped = (f"state limit reached: {self.count:,} markings stored ({self.memory_bytes:,} bytes; "
+            beside = (f", {self.reserve_per_row:,.0f} bytes a marking kept for the graph over them"
+                      if self.reserve_per_row else "")
+            self.stopped = (f"state limit reached: {self.count:,} markings stored ({self.memory_bytes:,} bytes{beside}; "
                             f"limits {self.max_states:,} states, {self.max_bytes:,} bytes)")
             return False
         return True
@@ -546,14 +556,11 @@ class Explorer:
             return None
         st = self._succ
         if st is None:
-            st = self._succ = {"deg": np.zeros(n + 1, dtype=np.int64), "succ": np.zeros(e, dtype=np.int32),
+            # sized once for the most rows and edges the limit allows: zeroed pages are mapped when first written, so
+            # only the rows and edges present cost memory, and the arrays never move (no copy of old and new)
+            st = self._succ = {"deg": np.zeros(self.cap + 1, dtype=np.int64),
+                               "succ": np.zeros(max(e, self.max_bytes // 4 + 1), dtype=np.int32),
                                "row": 0, "at": 0, "chunk": 4096}
-        if st["deg"].shape[0] < n + 1:  # the store grew: room for its new rows and edges (kept, not rebuilt)
-            st["deg"] = np.concatenate([st["deg"], np.zeros(n + 1 - st["deg"].shape[0], dtype=np.int64)])
-        if st["succ"].shape[0] < e:
-            grown = np.zeros(e, dtype=np.int32)
-            grown[:st["at"]] = st["succ"][:st["at"]]
-            st["succ"] = grown
         jit = _jit()
         out = np.zeros(4, dtype=np.int64)
         while st["row"] < upto:

@@ -19,6 +19,7 @@ replayed on the kernel's firing rule.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 import numpy as np
@@ -32,31 +33,37 @@ def _jit():
     return _certificate_jit
 
 
-def _verdict(found: tuple[int, int], what: dict[int, str]) -> tuple[bool, str]:
-    s, code = (int(v) for v in found)
-    return (True, "") if s < 0 else (False, f"state {s}: {what[code]}")
+def _verdict(g, kernel, args: tuple, what: dict[int, str], deadline: float) -> tuple[bool, str]:
+    """Run a re-check over the graph's rows in pieces (``graph.TimeUp`` past ``deadline``); the first failure."""
+    for lo, hi in g._spans(deadline):
+        s, code = (int(v) for v in kernel(g.succ_ptr, g.succ, *args, lo, hi))
+        if s >= 0:
+            return False, f"state {s}: {what[code]}"
+    return True, ""
 
 
-def check_ex(g, phi: np.ndarray, z: np.ndarray) -> tuple[bool, str]:
+def check_ex(g, phi: np.ndarray, z: np.ndarray, deadline: float = float("inf")) -> tuple[bool, str]:
     """Z = E X φ: exactly the states with a successor in φ."""
-    return _verdict(_jit().ex_check(g.succ_ptr, g.succ, phi, z, g.n), {1: "E X membership differs from its edges"})
+    return _verdict(g, _jit().ex_check, (phi, z), {1: "E X membership differs from its edges"}, deadline)
 
 
-def check_eu(g, phi: np.ndarray, psi: np.ndarray, z: np.ndarray, rank: np.ndarray) -> tuple[bool, str]:
+def check_eu(g, phi: np.ndarray, psi: np.ndarray, z: np.ndarray, rank: np.ndarray,
+             deadline: float = float("inf")) -> tuple[bool, str]:
     """Z = E[φ U ψ] = lfp Y. ψ ∨ (φ ∧ E X Y).
 
     ψ ⊆ Z; Z ⊆ φ ∪ ψ; every member outside ψ has a positive rank and a member successor of
     smaller rank (its justification ends in ψ: Z ⊆ lfp); every φ state left out has no successor
     inside (f(Z) ⊆ Z: lfp ⊆ Z).
     """
-    return _verdict(_jit().eu_check(g.succ_ptr, g.succ, phi, psi, z, rank, g.n), {
+    return _verdict(g, _jit().eu_check, (phi, psi, z, rank), {
         1: "a ψ state outside the set", 2: "a member satisfying neither φ nor ψ",
         3: "a member outside ψ without a positive rank",
         4: "a member without a successor of smaller rank in the set",
-        5: "a φ state left out with a successor in the set"})
+        5: "a φ state left out with a successor in the set"}, deadline)
 
 
-def check_eg(g, phi: np.ndarray, z: np.ndarray, rank: np.ndarray, ends: np.ndarray | None = None) -> tuple[bool, str]:
+def check_eg(g, phi: np.ndarray, z: np.ndarray, rank: np.ndarray, ends: np.ndarray | None = None,
+             deadline: float = float("inf")) -> tuple[bool, str]:
     """Z = E G φ = gfp Y. φ ∧ (end ∨ E X Y) over maximal paths; ``ends`` (default: the deadlocks) end a path.
 
     Z ⊆ φ, and a member that does not end has a successor inside (Z ⊆ f(Z): Z ⊆ gfp); every φ
@@ -64,10 +71,10 @@ def check_eg(g, phi: np.ndarray, z: np.ndarray, rank: np.ndarray, ends: np.ndarr
     left out reach ¬φ on every path, so gfp ⊆ Z).
     """
     end = g.dead if ends is None else ends
-    return _verdict(_jit().eg_check(g.succ_ptr, g.succ, phi, z, rank, end, g.n), {
+    return _verdict(g, _jit().eg_check, (phi, z, rank, end), {
         1: "a member outside φ", 2: "a member that does not end without a successor in the set",
         3: "a φ state left out that ends or is unranked",
-        4: "a φ state left out with a successor inside or not ranked below it"})
+        4: "a φ state left out with a successor inside or not ranked below it"}, deadline)
 
 
 def check_components(g, comp: np.ndarray, ncomp: int) -> tuple[bool, str]:
@@ -88,14 +95,18 @@ def check_components(g, comp: np.ndarray, ncomp: int) -> tuple[bool, str]:
 
 
 def replay_path(net: PetriNet, m0: Sequence[int], trace: Sequence[str],
-                markings: Sequence[Sequence[int]]) -> tuple[bool, str]:
-    """Fire ``trace`` on the kernel from ``m0``; each marking reached must be the next of ``markings``."""
+                markings: Sequence[Sequence[int]], deadline: float = float("inf")) -> tuple[bool, str]:
+    """Fire ``trace`` on the kernel from ``m0``; each marking reached must be the next of ``markings``
+    (``graph.TimeUp`` past ``deadline``, looked at every 256 steps)."""
+    from pnrd_formal.check.graph import TimeUp
     from pnrd_formal.petri.firing import fire
 
     m = tuple(int(v) for v in m0)
     if list(m) != list(markings[0]):
         return False, "the path does not start at the initial marking"
     for step, t in enumerate(trace, 1):
+        if step % 256 == 0 and time.perf_counter() >= deadline:
+            raise TimeUp()
         try:
             m = fire(net, m, t)
         except PnrdFormalError as exc:
