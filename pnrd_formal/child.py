@@ -117,19 +117,49 @@ def run(fn: Callable[..., Any], *args: Any, deadline: float, max_bytes: int | No
     raise ChildFailed(f"the child raised {got[2]}")
 
 
-def tree_rss(pid: int) -> int:
-    """Resident bytes of process ``pid`` and all its children (0 once it is gone): what a confinement measures."""
+def _tree(pid: int) -> list:
     import psutil
 
     try:
         proc = psutil.Process(pid)
-        procs = [proc, *proc.children(recursive=True)]
+        return [proc, *proc.children(recursive=True)]
     except psutil.Error:
-        return 0
+        return []
+
+
+def tree_rss(pid: int) -> int:
+    """Resident bytes of process ``pid`` and all its children (0 once it is gone): cheap, and never below
+    :func:`tree_pss`; a forked child's pages shared with its parent count in both."""
+    import psutil
+
     total = 0
-    for p in procs:
+    for p in _tree(pid):
         try:
             total += p.memory_info().rss
         except psutil.Error:
             pass
     return total
+
+
+def _pss(p) -> int:
+    """One process's proportional set size from ``/proc/<pid>/smaps_rollup`` (its RSS where that cannot be read)."""
+    import psutil
+
+    try:
+        with open(f"/proc/{p.pid}/smaps_rollup") as fh:
+            for line in fh:
+                if line.startswith("Pss:"):
+                    return int(line.split()[1]) << 10
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return p.memory_info().rss
+    except psutil.Error:
+        return 0
+
+
+def tree_pss(pid: int) -> int:
+    """Physical bytes process ``pid`` and all its children hold (0 once it is gone): each resident page shared by k
+    processes counted 1/k, so the copy-on-write pages of a forked child (:func:`run`) count once, not once in the
+    parent and again in the child as their RSS does. What a machine's memory limit sees; a confinement measures this."""
+    return sum(_pss(p) for p in _tree(pid))

@@ -123,3 +123,24 @@ def test_bad_input_files_are_one_line_and_status_2(instance, tmp_path):
     (instance / "CTLCardinality.xml").write_text("<property-set><property>")
     code, out, err, _ = run_mcc(instance, "CTLCardinality")
     assert code == 2 and out == "" and "not well-formed" in err and len(err.splitlines()) == 1
+
+
+def test_the_confinement_counts_a_forked_childs_shared_pages_once():
+    """A process holding 200 MiB forks a child that writes nothing: the RSS sum counts the pages twice, the physical
+    figure that the confinement decides by once."""
+    from pnrd_formal.child import tree_pss, tree_rss
+
+    code = ("import os, sys, time, numpy as np\n"
+            "a = np.ones(200 << 17)\n"  # 200 MiB of float64, every page written
+            "if os.fork() == 0:\n    time.sleep(30)\n    os._exit(0)\n"
+            "print('ready', flush=True)\ntime.sleep(30)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, start_new_session=True)
+    try:
+        assert proc.stdout.readline().strip() == b"ready"
+        time.sleep(0.2)
+        rss, pss = tree_rss(proc.pid), tree_pss(proc.pid)
+        assert rss > 390 << 20, rss
+        assert 200 << 20 < pss < 280 << 20, pss
+    finally:
+        os.killpg(proc.pid, 9)
+        proc.wait()

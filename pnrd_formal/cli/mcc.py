@@ -5,7 +5,9 @@ The examination, input folder and confinement come from the contest's environmen
 from flags, which win. The work runs in a child process (``--worker``) whose lines are
 relayed as they come; this process holds the confinement: at the time limit, or when the
 child's memory (with its own children) passes the limit, it stops the child, so every answer
-printed before stands and nothing arrives late. The library decides
+printed before stands and nothing arrives late. Memory is the tree's physical memory
+(:func:`pnrd_formal.child.tree_pss`: the pages a forked solver child shares with the worker count
+once), read as the cheaper RSS sum while that stays under the limit. The library decides
 (:func:`pnrd_formal.check.contest.examine`); this module parses, confines and relays.
 """
 
@@ -109,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _confine(args: argparse.Namespace, exam: str, folder: Path, seconds: float, mib: int) -> int:
     from pnrd_formal.check.contest import EXAMINATIONS, is_coloured
-    from pnrd_formal.child import tree_rss
+    from pnrd_formal.child import tree_pss, tree_rss
 
     import psutil
 
@@ -165,6 +167,8 @@ def _confine(args: argparse.Namespace, exam: str, folder: Path, seconds: float, 
                     if not args.json:
                         print(line, flush=True)
         rss = tree_rss(proc.pid)
+        if rss > limit:  # RSS counts a forked child's pages shared with the worker twice: the physical figure decides
+            rss = tree_pss(proc.pid)
         peak = max(peak, rss)
         if rss > limit:
             stopped = f"memory limit ({mib} MiB)"
