@@ -3,8 +3,9 @@
 Every (instance, examination) runs as the contest runs a tool: a fresh process of
 ``pnrd-formal mcc`` started in the instance's folder with ``BK_EXAMINATION``, ``BK_INPUT``,
 ``BK_TIME_CONFINEMENT`` and ``BK_MEMORY_CONFINEMENT`` set. The lines it prints are read as they
-come, each stamped with its arrival time, and the whole process tree's resident memory is
-sampled every 0.05 s. Each answer is compared with the contest's consensus
+come, each stamped with its arrival time, and the whole process tree's memory is sampled every
+0.05 s: physical (``child.tree_pss``: the pages a forked solver child shares with the worker count
+once), which the memory target is judged by, and RSS (those pages twice), recorded beside. Each answer is compared with the contest's consensus
 (``oracle/<instance>-<EX>.out``; a ``?`` there is no consensus: neither right nor wrong).
 
 Per examination: answered (right + wrong), wrong, unknown, excluded (no consensus), the median
@@ -85,12 +86,12 @@ def run_one(folder: Path, exam: str, *, time_limit: float, max_memory: int, time
     env.update({"BK_EXAMINATION": exam, "BK_INPUT": folder.name, "BK_TIME_CONFINEMENT": repr(time_limit),
                 "BK_MEMORY_CONFINEMENT": str(max_memory), "BK_TOOL": "pnrd-formal"})
     cmd = [sys.executable, "-m", "pnrd_formal", "mcc"] + (["--timeout", repr(timeout)] if timeout else [])
-    from pnrd_formal.child import tree_rss
+    from pnrd_formal.child import tree_pss, tree_rss
 
     t0 = time.monotonic()
     proc = subprocess.Popen(cmd, cwd=folder, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     lines: list[tuple[float, str]] = []
-    peak = 0
+    peak = peak_pss = 0
     buf = b""
     fd = proc.stdout.fileno()
     while True:
@@ -104,6 +105,7 @@ def run_one(folder: Path, exam: str, *, time_limit: float, max_memory: int, time
             now = time.monotonic() - t0
             lines += [(now, raw.decode("utf-8", "replace").strip()) for raw in done if raw.strip()]
         peak = max(peak, tree_rss(proc.pid))
+        peak_pss = max(peak_pss, tree_pss(proc.pid))
         if time.monotonic() - t0 > time_limit + 60:  # the command holds its own limit; this only guards the bench
             proc.kill()
             break
@@ -114,7 +116,8 @@ def run_one(folder: Path, exam: str, *, time_limit: float, max_memory: int, time
     for line in err.splitlines():
         if line.startswith("pnrd-formal mcc:") and "ready after " in line:
             startup = float(line.split("ready after ")[1].split(" s")[0])
-    return {"lines": lines, "seconds": time.monotonic() - t0, "peak_bytes": peak, "status": code,
+    return {"lines": lines, "seconds": time.monotonic() - t0, "peak_bytes": peak, "peak_pss_bytes": peak_pss,
+            "status": code,
             "stderr": err.strip()[-300:], "startup_s": startup}
 
 
@@ -207,14 +210,17 @@ def summarise(exam: str, rows: list[dict], max_memory: int) -> dict:
     excluded = sum(a["outcome"] == "excluded" for a in answers)
     with_consensus = right + wrong + sum(a["expected"] != "?" for a in unknown)
     times = [a["seconds"] for a in answers if a["seconds"] is not None and a["outcome"] != "unknown"]
-    peaks = [r["peak_bytes"] for r in rows]
+    peaks = [r.get("peak_pss_bytes", r["peak_bytes"]) for r in rows]  # physical: a forked child's shared pages once
+    rss_peaks = [r["peak_bytes"] for r in rows]
     late = sum(not a["within_limit"] for a in answers)
     over = sum(p > 1.1 * (max_memory << 20) for p in peaks)
     share = (right + wrong) / with_consensus if with_consensus else None
     return {"examination": exam, "instances": len(rows), "answers": len(answers), "right": right, "wrong": wrong,
             "unknown": len(unknown), "excluded": excluded, "with_consensus": with_consensus, "answered_share": share,
             "target": TARGETS.get(exam), "median_s": pct(times, 0.5), "p90_s": pct(times, 0.9),
-            "peak_mib_max": max(peaks) / 2**20 if peaks else None, "late_answers": late, "over_memory_runs": over,
+            "peak_mib_max": max(peaks) / 2**20 if peaks else None,
+            "peak_rss_mib_max": max(rss_peaks) / 2**20 if rss_peaks else None, "late_answers": late,
+            "over_memory_runs": over,
             "startup_median_s": pct([r["startup_s"] for r in rows if r.get("startup_s") is not None], 0.5),
             "errors": sum(r["status"] not in (0,) for r in rows)}
 
@@ -236,8 +242,8 @@ def write_md(path: Path, doc: dict) -> None:
              + f"--max-memory {s['max_memory']} MiB, {s['instances']} instance(s), in fresh processes of "
              "`pnrd-formal mcc` with the contest's BK_* variables.", "",
              "| examination | instances | answered / with consensus | wrong | unknown | no consensus | median s "
-             "| p90 s | start-up s | peak MiB | late (> limit + 2 s) | over memory + 10 % | target met |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| p90 s | start-up s | peak MiB | peak RSS MiB | late (> limit + 2 s) | over memory + 10 % | target met |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for e in doc["summary"]:
         share = e["answered_share"]
         target = e["target"]
@@ -247,7 +253,8 @@ def write_md(path: Path, doc: dict) -> None:
                      f"({_num(share, '{:.0%}')}) | {e['wrong']} | {e['unknown']} | {e['excluded']} | "
                      f"{_num(e['median_s'], '{:.2f}')} | {_num(e['p90_s'], '{:.2f}')} | "
                      f"{_num(e['startup_median_s'], '{:.2f}')} | "
-                     f"{_num(e['peak_mib_max'], '{:.0f}')} | {e['late_answers']} | {e['over_memory_runs']} | {met}"
+                     f"{_num(e['peak_mib_max'], '{:.0f}')} | {_num(e.get('peak_rss_mib_max'), '{:.0f}')} | "
+                     f"{e['late_answers']} | {e['over_memory_runs']} | {met}"
                      + (f" (target {target:.0%})" if target else "") + " |")
     wrongs = [(r["instance"], r["examination"], a) for r in doc["runs"] for a in r["answers"] if a["outcome"] == "wrong"]
     lines += ["", f"Wrong answers: {len(wrongs)}."]
@@ -310,13 +317,15 @@ def main() -> None:
             answers = score(exam, run, want, per if exam not in GLOBAL and exam != "StateSpace" else limit)
             rec = {"instance": name, "examination": exam, "time_limit_s": limit, "per_answer_limit_s": per,
                    "seconds": round(run["seconds"], 3), "startup_s": run["startup_s"], "peak_bytes": run["peak_bytes"],
+                   "peak_pss_bytes": run["peak_pss_bytes"],
                    "status": run["status"],
                    "stderr": run["stderr"], "load": os.getloadavg(), "answers": answers}
             runs.append(rec)
             n_ok = sum(a["outcome"] in ("right", "excluded") for a in answers)
             n_bad = sum(a["outcome"] == "wrong" for a in answers)
             print(f"{name} {SHORT[exam]}: {n_ok}/{len(answers)} answered, {n_bad} wrong, {run['seconds']:.1f} s, "
-                  f"{run['peak_bytes'] / 2**20:.0f} MiB" + (f", status {run['status']}: {run['stderr'][-120:]}"
+                  f"{run['peak_pss_bytes'] / 2**20:.0f} MiB ({run['peak_bytes'] / 2**20:.0f} MiB RSS)"
+                  + (f", status {run['status']}: {run['stderr'][-120:]}"
                                                             if run["status"] else ""), flush=True)
     summary = [summarise(e, [r for r in runs if r["examination"] == e], args.max_memory) for e in exams
                if any(r["examination"] == e for r in runs)]
