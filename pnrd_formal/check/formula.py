@@ -310,18 +310,24 @@ class Algebra(Protocol, Generic[B, I]):
     def deadlock(self, positive: bool) -> B | None: ...
 
 
+class _Marking:
+    """A marking read through an algebra: ``m[i]`` is the algebra's tokens of place i."""
+
+    def __init__(self, alg: Algebra) -> None:
+        self.alg = alg
+
+    def __getitem__(self, i: int):
+        return self.alg.tokens((i,))
+
+
 def _enabled_term(b: Bound, alg: Algebra, j: int, positive: bool):
     got = alg.enabled(j, positive)
     if got is not None:
         return got
-    # the kernel's rule with the algebra's comparisons; negated, each atom's negation and a disjunction
+    # the kernel's rule with the algebra's comparisons; negated, each atom's negation and a disjunction. (One class,
+    # not one a call: a class made per transition and per block of rows stays in memory until a full collection)
     ge, lt = ("ge", "lt") if positive else ("lt", "ge")
-
-    class _Marking:
-        def __getitem__(self, i: int):
-            return alg.tokens((i,))
-
-    return enabled_by(_Marking(), b.pre[j], b.inh[j], ge=lambda x, w: alg.compare(ge, x, alg.integer(w)),
+    return enabled_by(_Marking(alg), b.pre[j], b.inh[j], ge=lambda x, w: alg.compare(ge, x, alg.integer(w)),
                       lt=lambda x, w: alg.compare(lt, x, alg.integer(w)), conj=alg.conj if positive else alg.disj)
 
 
