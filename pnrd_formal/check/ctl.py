@@ -564,11 +564,9 @@ class _Local:
             self.why = self.why or (f"the graph leaves {self.max_bytes:,} bytes of the memory limit to a reachability "
                                     "question")
             return None
-        else:
-            from pnrd_formal.check.portfolio import Session
-
-            start = Session(net if at_start else net.with_initial(m), max_states=self.session.max_states,
-                            max_bytes=self.max_bytes)
+        else:  # a session of the same kind (the portfolio's, which imports this module) within the bytes left
+            start = type(self.session)(net if at_start else net.with_initial(m), max_states=self.session.max_states,
+                                       max_bytes=self.max_bytes)
         quant = Quantifier.EF if f.path == "E" else Quantifier.AG
         body = state_formula(f.args[0])
         r = start.check_formula("part", Formula(quant, body), timeout=max(0.01, self.deadline - time.perf_counter()))
