@@ -538,8 +538,17 @@ class _Many:
             out |= p
         return out
 
-    def enabled(self, j: int, positive: bool) -> None:
-        return None
+    def enabled(self, j: int, positive: bool) -> np.ndarray | None:
+        """The kernel's rule on the (cached) columns themselves: one comparison an arc, no sum of one place."""
+        pre, inh = self.b.pre[j], self.b.inh[j]
+        if any(w >= _EXACT_FROM for _, w in pre) or any(w >= _EXACT_FROM for _, w in inh):
+            return None  # the general rule, with its exact comparisons
+        out = np.ones(self.cols.n, dtype=bool)
+        for i, w in pre:
+            out &= self.cols[i] >= w
+        for i, w in inh:
+            out &= self.cols[i] < w
+        return out if positive else ~out
 
     def deadlock(self, positive: bool) -> np.ndarray | None:
         if self.dead is None:
