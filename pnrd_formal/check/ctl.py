@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from pnrd_formal.check.ctl_formula import Atom, Ctl, CtlBool, CtlNot, Temporal, state_formula, text
+from pnrd_formal.check.ctl_formula import Atom, Ctl, CtlBool, CtlNot, Temporal, state_formula
 from pnrd_formal.check.formula import Formula, Quantifier, StateFormula, bind, holds_many, text as state_text
 from pnrd_formal.check.graph import TimeUp as _TimeUp
 from pnrd_formal.check.result import Evidence, PropertyResult, Verdict

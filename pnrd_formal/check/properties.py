@@ -20,7 +20,6 @@ import os
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
 from xml.sax.saxutils import escape
 
 from pnrd_formal import xmlio

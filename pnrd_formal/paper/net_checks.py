@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from pnrd_formal.errors import InputError, PnrdException, PnrdFormalError
+from pnrd_formal.errors import PnrdException, PnrdFormalError
 from pnrd_formal.paper.nets import PaperNet, load_paper_net
 from pnrd_formal.petri.firing import firing_vector, next_state
 from pnrd_formal.petri.marking import format_marking

@@ -45,7 +45,6 @@ import time
 from collections.abc import Callable
 from typing import NamedTuple
 from math import comb, factorial
-from pathlib import Path
 
 import numpy as np
 

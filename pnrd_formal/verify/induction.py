@@ -167,7 +167,6 @@ def induction_checks(suite: str, n: int, *, covered_may_move: bool = False, time
                      expected: ProofStatus = ProofStatus.PROVED) -> list[CheckResult]:
     """Prove Inv inductive for n blocks, then each property from Inv (see module doc)."""
     z3 = load_z3()
-    names = default_blocks(n)
     model = f"blocks-world n={n}" + (" (covered may move)" if covered_may_move else "")
     t0 = time.perf_counter()
     s = BlocksWorldEncoding.fresh(n)
