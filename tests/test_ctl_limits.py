@@ -23,16 +23,7 @@ from pnrd_formal.check.portfolio import Session, check_property
 from pnrd_formal.check.properties import Property
 from pnrd_formal.petri.net import PetriNet
 
-
-def ring(n: int) -> PetriNet:
-    """n processes (idle -> busy -> idle) sharing n // 2 resource tokens: sum of C(n, k), k <= n / 2, markings."""
-    places = [f"idle{i}" for i in range(n)] + [f"busy{i}" for i in range(n)] + ["res"]
-    transitions = [f"go{i}" for i in range(n)] + [f"done{i}" for i in range(n)]
-    arcs = []
-    for i in range(n):
-        arcs += [(f"idle{i}", f"go{i}", 1), ("res", f"go{i}", 1), (f"go{i}", f"busy{i}", 1),
-                 (f"busy{i}", f"done{i}", 1), (f"done{i}", f"idle{i}", 1), (f"done{i}", "res", 1)]
-    return PetriNet.from_arcs(f"ring{n}", places, transitions, arcs, {f"idle{i}": 1 for i in range(n)} | {"res": n // 2})
+from tests.test_check_limits import ring_of_processes as ring
 
 
 @pytest.fixture(scope="module")

@@ -264,9 +264,9 @@ def search(net: PetriNet, bound: Bound, *, deadline: float, max_bytes: int = Che
         return unknown(f"the target is not linear: {exc}")
     if not systems:
         return unknown("the target holds in no marking (no witness to look for)")
-    if _bytes_of(net) > max_bytes:
-        return unknown(f"the net's arrays ({_bytes_of(net):,} bytes) do not fit in the memory limit "
-                       f"({max_bytes:,} bytes)")
+    need = _bytes_of(net)
+    if need > max_bytes:
+        return unknown(f"the net's arrays ({need:,} bytes) do not fit in the memory limit ({max_bytes:,} bytes)")
     try:
         arrays = _Arrays(net, systems)
     except (InputError, OverflowError) as exc:
@@ -276,7 +276,7 @@ def search(net: PetriNet, bound: Bound, *, deadline: float, max_bytes: int = Che
     m0 = np.array(net.initial, dtype=np.int64)
     key0 = pack(m0)
     keys, parent, via = [key0], [-1], [-1]
-    seen = {key0: 0}
+    seen = {key0}  # every marking met, dead ends included (they are never scored again)
     used = len(key0) + NODE_OVERHEAD_BYTES
     h0 = arrays.score(jit, m0)
     if h0 < 0:
@@ -316,7 +316,7 @@ def search(net: PetriNet, bound: Bound, *, deadline: float, max_bytes: int = Che
             used += len(key) + NODE_OVERHEAD_BYTES
             if used > max_bytes:
                 return unknown(f"memory limit: {len(keys):,} marking(s) stored in {max_bytes:,} bytes, no witness")
-            seen[key] = -1
+            seen.add(key)
             h = arrays.score(jit, child)
             if h < 0:
                 continue  # a dead end: remembered (so it is not scored again), never expanded
@@ -324,7 +324,7 @@ def search(net: PetriNet, bound: Bound, *, deadline: float, max_bytes: int = Che
             parent.append(node)
             via.append(j)
             depth.append(depth[node] + 1)
-            k = seen[key] = len(keys) - 1
+            k = len(keys) - 1
             if h == 0 and bound.holds(tuple(int(v) for v in child)):
                 found = k
                 break
