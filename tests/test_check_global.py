@@ -3,7 +3,7 @@ contest's consensus, and their certificates against deliberately wrong ones."""
 
 from __future__ import annotations
 
-from pathlib import Path
+import time
 
 import numpy as np
 import pytest
@@ -14,7 +14,10 @@ from pnrd_formal.check import global_properties as gp
 from pnrd_formal.check.explicit import Explorer
 from pnrd_formal.check.graph import Graph
 from pnrd_formal.check.graph_certificate import check_components
+from pnrd_formal.check.formula import Fireable
+from pnrd_formal.check.place_bounds import bound_cover, check_cover
 from pnrd_formal.check.portfolio import Session
+from pnrd_formal.petri.firing import fire_sequence
 from pnrd_formal.petri.net import PetriNet
 from pnrd_formal.pnml import read_pnml
 from tests.test_check_ctl import DATA, INSTANCES, plain_graph
@@ -161,19 +164,97 @@ def test_tampered_semiflow_covers_are_refused():
                                 ("e2", "cs2", 1), ("cs2", "x2", 1), ("x2", "idle2", 1), ("x2", "lock", 1)],
                                {"idle1": 1, "idle2": 1, "lock": 1})
     cert = gp.one_safe_by_semiflows(mutex)
-    assert cert is not None and gp.check_one_safe_semiflows(mutex, cert)[0]
+    assert cert is not None and check_cover(mutex, cert, 1)[0]
     r = gp.check_global(Session(mutex), "OneSafe", timeout=10)
     assert (r.verdict.value, r.method) == ("TRUE", "structural")
     not_flow = [dict(y) for y in cert]
     first = next(iter(not_flow[0]))
-    not_flow[0][first] += 1  # no longer a semiflow: some transition changes y·m
-    assert "not 0" in gp.check_one_safe_semiflows(mutex, not_flow)[1]
-    assert "not bounded" in gp.check_one_safe_semiflows(mutex, cert[1:])[1]  # a place left uncovered
+    not_flow[0][first] += 1  # no longer a semiflow: a transition filling that place increases y·m
+    assert "increases y·m" in check_cover(mutex, not_flow, 1)[1]
+    assert "not bounded" in check_cover(mutex, cert[1:], 1)[1]  # a place left uncovered
     negative = [{p: -c for p, c in y.items()} for y in cert]
-    assert not gp.check_one_safe_semiflows(mutex, negative)[0]
+    assert not check_cover(mutex, negative, 1)[0]
     # a cover whose total is 2: y·m0 < 2·y_p fails, the place may hold two tokens
     two = mutex.with_initial((1, 0, 1, 0, 2))
-    assert not gp.check_one_safe_semiflows(two, cert)[0]
+    assert not check_cover(two, cert, 1)[0]
+
+
+def _leaky_cycle() -> PetriNet:
+    """A token cycling a -> b -> a and a place c that only loses its token: no P-semiflow weighs c (it is not
+    conserved), a sub-invariant does (y = c: no firing adds to it); never deadlocked."""
+    return PetriNet.from_arcs("leaky", ["a", "b", "c", "d"], ["t", "u", "drop"],
+                              [("a", "t", 1), ("t", "b", 1), ("b", "u", 1), ("u", "a", 1), ("c", "drop", 1),
+                               ("d", "drop", 1), ("drop", "d", 1)], {"a": 1, "c": 1, "d": 1})
+
+
+def test_sub_invariants_bound_places_that_leak():
+    net = _leaky_cycle()
+    assert gp.one_safe_by_semiflows(net) is None  # c is in no semiflow
+    cover, why = bound_cover(net, 1, deadline=time.perf_counter() + 10)
+    assert cover is not None and check_cover(net, cover, 1)[0], why
+    run = gp._Run(Session(net, max_states=1), "ReachabilityDeadlock", time.perf_counter() + 30)
+    got = run.deadlock_free_safe(cover)
+    assert got is not None and got[0].value == "FALSE" and got[2].kind == "farkas"
+    r = gp.check_global(Session(net, max_states=1), "OneSafe", timeout=10)
+    assert (r.verdict.value, r.method) == ("TRUE", "structural")
+    # broken variants: a vector a firing increases; a bound of 1 where two tokens fit
+    assert "increases" in check_cover(net, [{"a": 1}], 1)[1]  # u adds to a
+    two = net.with_initial((1, 2, 0, 1))
+    assert bound_cover(two, 1, deadline=time.perf_counter() + 10)[0] is None
+    assert not check_cover(two, cover, 1)[0]
+
+
+@LAW
+@given(st.data())
+def test_sub_invariant_bounds_hold_in_every_reachable_marking(data):
+    """Whatever bound_cover proves for k = 1 or 2, a plain BFS of the whole graph confirms; its certificate passes."""
+    net = data.draw(nets())
+    graph = plain_graph(net)
+    if graph is None:
+        return
+    k = data.draw(st.integers(1, 2))
+    cover, _ = bound_cover(net, k, deadline=time.perf_counter() + 10)
+    if cover is not None:
+        assert check_cover(net, cover, k)[0]
+        assert all(v <= k for m in graph[0] for v in m)
+
+
+def test_the_chase_finds_what_the_walks_missed(monkeypatch):
+    """With no exploration and no walks, QuasiLiveness and StableMarking are answered by the best-first chase; a
+    chase whose appended transition is not enabled where its witness ends is refused when the witnesses are fired."""
+    from tests.check_helpers import mutex_net
+
+    monkeypatch.setattr(gp._Run, "walks", lambda self, seconds: iter(()))
+    net = mutex_net()
+    r = gp.check_global(Session(net, max_states=1), "QuasiLiveness", timeout=20)
+    assert r.verdict.value == "TRUE" and r.evidence.certificate["total"] == len(net.transitions)
+    for t, tr in r.evidence.certificate["witnesses"].items():
+        assert tr[-1] == t
+        fire_sequence(net, net.initial, tr)  # raises if a step is not enabled
+    r = gp.check_global(Session(net, max_states=1), "StableMarking", timeout=20)
+    assert r.verdict.value == "FALSE" and r.evidence.certificate["total"] == len(net.places)
+    run = gp._Run(Session(net, max_states=1), "QuasiLiveness", time.perf_counter() + 20)
+    ex = run.explore(0.1)
+    seen = gp._Witnesses(net, ex)
+    first = net.transitions[0]
+    wrong = next(j for j, t in enumerate(net.transitions) if t != first)
+    run.chase({first: Fireable((first,))}, seen, 10, then={first: wrong})  # appends the wrong transition
+    assert first in seen
+    built = seen.build(time.perf_counter() + 10)
+    assert isinstance(built, str) and built.startswith("walk 0:"), built
+
+
+def test_a_transition_dead_after_a_firing_is_not_live():
+    """The leaky cycle: once drop fires, c stays empty and drop never fires again; the answer names the siphon at
+    the end of a replayed firing sequence. Broken variant: the same siphon is not empty at the start."""
+    net = _leaky_cycle()
+    r = gp.check_global(Session(net, max_states=2), "Liveness", timeout=10)
+    assert (r.verdict.value, r.method) == ("FALSE", "structural"), r
+    cert, trace = r.evidence.certificate, r.evidence.trace
+    assert "drop" in trace and cert["never_fires_again"] == "drop" and "c" in cert["siphon"]
+    after = tuple(fire_sequence(net, net.initial, trace))
+    assert gp.check_siphon(net.with_initial(after), cert["siphon"], ["drop"])[0]
+    assert "marked at the start" in gp.check_siphon(net, cert["siphon"], ["drop"])[1]
 
 
 def test_a_witness_that_does_not_replay_is_not_an_answer():

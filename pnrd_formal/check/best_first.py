@@ -81,10 +81,10 @@ def unpack(key: bytes, places: int) -> np.ndarray:
     return np.frombuffer(body, dtype=dtype).astype(np.int64)
 
 
-class _Arrays:
-    """The net and the target in the arrays the kernels read."""
+class _NetArrays:
+    """The net in the arrays the kernels read (built once per net: a chase of many targets searches it often)."""
 
-    def __init__(self, net: PetriNet, systems: list) -> None:
+    def __init__(self, net: PetriNet) -> None:
         from pnrd_formal.petri._firing_jit import enabled_list  # numba loads with the kernels, not at import
 
         self._enabled_list = enabled_list
@@ -123,6 +123,23 @@ class _Arrays:
             chg_tr += down[i]
             chg_ptr[2 * i + 2] = len(chg_tr)
         self.chg = (chg_ptr, np.array(chg_tr, dtype=np.int64))
+
+
+#: the last net's arrays, with the net they are of (one entry: a chase searches one net many times)
+_LAST: list = [None, None]
+
+
+class _Arrays:
+    """The net (:class:`_NetArrays`, reused for the same net) and the target in the arrays the kernels read."""
+
+    def __init__(self, net: PetriNet, systems: list) -> None:
+        if _LAST[0] is not net:
+            _LAST[:] = [net, _NetArrays(net)]
+        base = _LAST[1]
+        self._enabled_list = base._enabled_list
+        self.pre, self.inh, self.pivots, self.post = base.pre, base.inh, base.pivots, base.post
+        self.cons, self.delta, self.chg = base.cons, base.delta, base.chg
+        np_, nt = len(net.places), len(net.transitions)
         dis_ptr, row_ptr, co_idx, co_val, row_bound = [0], [0], [], [], []
         for system in systems:
             for row in system:

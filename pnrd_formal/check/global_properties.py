@@ -33,6 +33,7 @@ from pnrd_formal.check.formula import (
     BoolOp, Compare, Deadlock, Fireable, Formula, IntConst, Not, Quantifier, StateFormula, TokensCount, bind,
     holds_many,
 )
+from pnrd_formal.check.place_bounds import check_cover
 from pnrd_formal.check.properties import Property
 from pnrd_formal.check.result import Evidence, PropertyResult, Verdict
 from pnrd_formal.errors import InputError
@@ -45,6 +46,8 @@ EXAMINATIONS = ("ReachabilityDeadlock", "QuasiLiveness", "StableMarking", "Liven
 
 #: share of an examination's time the shared exploration may take before the per-part questions
 _EXPLORE_SHARE = 0.5
+#: targets the best-first search of :meth:`_Run.chase` looks for at once (one disjunction)
+_CHASE_BATCH = 32
 
 
 
@@ -126,16 +129,29 @@ class _Run:
             return Verdict.FALSE, "structural", Evidence(
                 "structural", f"transition {t} has no input place and no inhibitor arc: enabled in every marking",
                 certificate={"always_enabled": t}), ""
-        cover = None
-        if len(net.places) <= ONE_SAFE_SEMIFLOW_PLACES and max(net.initial, default=0) <= 1:
-            cover = one_safe_by_semiflows(net)
-        r = self.reach(Deadlock(), self.left() * (0.6 if cover else 1.0))
-        if r.verdict != Verdict.UNKNOWN or cover is None or self.left() <= 0:
-            return r.verdict, r.method, r.evidence, r.reason
-        got = self.deadlock_free_safe(cover)
-        if got is not None:
-            return got
+        cover = self.safe_cover(self.left() * 0.2) if max(net.initial, default=0) <= 1 else None
+        if cover is not None:  # one LP refutes every deadlock of a safe net (or says nothing, quickly)
+            got = self.deadlock_free_safe(cover)
+            if got is not None:
+                return got
+        r = self.reach(Deadlock(), self.left())
         return r.verdict, r.method, r.evidence, r.reason
+
+    def safe_cover(self, seconds: float) -> list[dict[str, int]] | None:
+        """Vectors proving every place holds at most one token: P-semiflows (exact, from the net's Farkas table) or
+        else sub-invariants from one LP (:func:`pnrd_formal.check.place_bounds.bound_cover`), or None (the reason kept).
+        """
+        from pnrd_formal.check.place_bounds import bound_cover
+
+        net = self.net
+        if len(net.places) <= ONE_SAFE_SEMIFLOW_PLACES:
+            cover = one_safe_by_semiflows(net)
+            if cover is not None:
+                return cover
+        cover, why = bound_cover(net, 1, deadline=time.perf_counter() + max(0.0, seconds))
+        if cover is None:
+            self.reasons.append(f"no cover of the places by 1: {why}")
+        return cover
 
     def deadlock_free_safe(self, cover: list[dict[str, Any]]) -> tuple | None:
         """No deadlock in a net whose places hold at most one token: one linear system, one Farkas certificate.
@@ -148,9 +164,9 @@ class _Run:
         derived again from its formula) leaves no deadlock reachable.
         """
         net = self.net
-        ok, why = check_one_safe_semiflows(net, cover)
+        ok, why = check_cover(net, cover, 1)
         if not ok:  # pragma: no cover - built to pass
-            self.reasons.append(f"semiflow cover rejected: {why}")
+            self.reasons.append(f"cover rejected: {why}")
             return None
         rows: list[StateFormula] = []
         for j, t in enumerate(net.transitions):
@@ -163,7 +179,8 @@ class _Run:
             self.reasons.append(f"the safe-net deadlock relaxation: {ans.reason or 'reachable'}")
             return None
         return Verdict.FALSE, ans.method, Evidence(
-            "farkas", f"every place holds at most one token ({len(cover)} P-semiflow(s), re-checked), so a deadlock "
+            "farkas", f"every place holds at most one token ({len(cover)} sub-invariant(s) y ≥ 0 with y·Δ ≤ 0, "
+            "re-checked), so a deadlock "
             f"satisfies {len(rows) - len(net.places):,} linear rows (one per transition with unit inputs and no "
             "inhibitor: the sum of its inputs is below their number); that system is unreachable by the state "
             "equation (Farkas certificate re-checked exactly)",
@@ -176,6 +193,45 @@ class _Run:
         limit = min(self.session.limits.max_bytes, WALK_MAX_BYTES)
         for rows, via, _, n in walks(self.net, deadline=time.perf_counter() + max(0.0, seconds), max_bytes=limit):
             yield rows, via, n
+
+    def chase(self, targets: dict[str, StateFormula], seen: "_Witnesses", seconds: float,
+              then: dict[str, int] | None = None) -> str:
+        """Targeted search for the keys random walks missed: best-first search towards their disjunction.
+
+        Batches of :data:`_CHASE_BATCH` targets at a time; every key whose target holds at some
+        marking of a found firing sequence gets that sequence's prefix as its witness (``then``:
+        key -> a transition index appended, QuasiLiveness' firing itself), kept like a walk's and
+        replayed on the kernel with the others (:meth:`_Witnesses.build`). Returns why keys are left.
+        """
+        from pnrd_formal.check.best_first import search
+
+        net = self.net
+        end = time.perf_counter() + max(0.0, seconds)
+        left = [k for k in targets if k not in seen]
+        bounds = {k: bind(targets[k], net) for k in left}
+        why = ""
+        while left and time.perf_counter() < end:
+            batch = left[:_CHASE_BATCH]
+            goal = bind(BoolOp("or", tuple(targets[k] for k in batch)), net) if len(batch) > 1 else bounds[batch[0]]
+            share = (end - time.perf_counter()) / max(1, -(-len(left) // _CHASE_BATCH))
+            ans = search(net, goal, deadline=time.perf_counter() + share,
+                         max_bytes=min(self.session.limits.max_bytes, WALK_MAX_BYTES * 8))
+            if ans.answer.value != "reachable":
+                why = f"best-first search: {ans.reason}"
+                left = left[len(batch):] + batch if len(left) > len(batch) else []
+                continue
+            idx = [net.transition_index(t) for t in ans.evidence.trace]
+            marks = np.array([net.initial, *_markings(net, idx)], dtype=object)
+            got = []
+            for k in left:
+                hit = np.flatnonzero(holds_many(bounds[k], marks))
+                if hit.size:
+                    n = int(hit[0])
+                    via = np.array([-1, *idx[:n], *([then[k]] if then else [])], dtype=np.int64)
+                    seen.in_walk(k, seen.walk(via, len(via)), len(via) - 1)
+                    got.append(k)
+            left = [k for k in left if k not in seen]
+        return why or ("time limit" if left else "")
 
     def prove_each(self, targets: list[tuple[str, StateFormula]], what: str) -> tuple[list[dict[str, Any]] | None, str]:
         """Prove every target unreachable with the state equation (its LP kept for the net in the session's memo).
@@ -218,15 +274,14 @@ class _Run:
         if max(net.initial) >= 2:
             return Verdict.FALSE, "explicit", Evidence("trace", "the initial marking has two tokens in a place "
                                                        "(empty firing sequence)"), ""
-        if len(net.places) <= ONE_SAFE_SEMIFLOW_PLACES:
-            cert = one_safe_by_semiflows(net)  # cheap where it works: bounded Farkas table
-            if cert is not None:
-                ok, why = check_one_safe_semiflows(net, cert)
-                if ok:
-                    return Verdict.TRUE, "structural", Evidence(
-                        "structural", f"{len(cert)} P-semiflow(s) y with y·m0 < 2·y_p cover every place (re-checked "
-                        "exactly: y·Δ_t = 0 for every t)", certificate={"semiflows": cert}), ""
-                self.reasons.append(f"semiflow cover rejected: {why}")  # pragma: no cover - built to pass
+        cert = self.safe_cover(self.left() * 0.3)
+        if cert is not None:
+            ok, why = check_cover(net, cert, 1)
+            if ok:
+                return Verdict.TRUE, "structural", Evidence(
+                    "structural", f"{len(cert)} sub-invariant(s) y ≥ 0 (y·Δ_t ≤ 0 for every t: no firing increases "
+                    "y·m) with y·m0 < 2·y_p cover every place (re-checked exactly)", certificate={"semiflows": cert}), ""
+            self.reasons.append(f"cover rejected: {why}")  # pragma: no cover - built to pass
         ex = self.explore(0.4)
         hit = ex.find(bind(two, net), time.perf_counter())  # only the rows stored: no exploration here
         if hit is not None:
@@ -257,7 +312,7 @@ class _Run:
 
     def _QuasiLiveness(self) -> tuple:
         net = self.net
-        ex = self.explore(0.4)
+        ex = self.explore(0.2)
         seen = _Witnesses(self.net, ex)
         for t, row in self._fired(ex).items():
             seen.at_row(t, row)
@@ -274,7 +329,7 @@ class _Run:
         why = "time limit"
         if rest:  # random walks: every transition a walk fires, the walk's firings up to and including it
             want = {net.transition_index(t) for t in rest}
-            for _, via, n in self.walks(self.left() * 0.5):
+            for _, via, n in self.walks(self.left() * 0.2):
                 js, at = np.unique(via[1:n], return_index=True)
                 new = [(j, k + 1) for j, k in zip(js.tolist(), at.tolist()) if j in want]
                 if new:
@@ -284,6 +339,10 @@ class _Run:
                         seen.in_walk(net.transitions[j], w, k)
                 if not want:
                     break
+            rest = [t for t in rest if t not in seen]
+        if rest:  # the ones the walks missed: a search towards them
+            why = self.chase({t: Fireable((t,)) for t in rest}, seen, self.left() * 0.8,
+                             then={t: net.transition_index(t) for t in rest}) or why
             rest = [t for t in rest if t not in seen]
         for t in rest:
             if self.left() <= 0:
@@ -314,7 +373,7 @@ class _Run:
             return Verdict.TRUE, "structural", Evidence(
                 "structural", f"no transition changes place {p} (every net change on it is 0): it keeps its "
                 f"{m0[still]} token(s)", certificate={"stable_place": p}), ""
-        ex = self.explore(0.4)
+        ex = self.explore(0.2)
         seen = _Witnesses(self.net, ex)
         for i, r in enumerate(ex.first_changes(self.deadline).tolist()):
             if r >= 0:
@@ -332,7 +391,7 @@ class _Run:
         if rest:  # random walks: every place a walk changes, the walk's firings up to there
             want = np.array([net.place_index(p) for p in rest], dtype=np.int64)
             start = np.array(m0, dtype=np.int64)[want]
-            for walk_rows, via, n in self.walks(self.left() * 0.4):
+            for walk_rows, via, n in self.walks(self.left() * 0.2):
                 differs = walk_rows[:n][:, want] != start
                 hit = differs.any(axis=0)
                 if hit.any():
@@ -345,6 +404,9 @@ class _Run:
                     break
             rest = [p for p in net.places if p not in seen]
         why = "time limit"
+        if rest:  # the ones the walks missed: a search towards a change of each
+            why = self.chase({p: change(p) for p in rest}, seen, self.left() * 0.8) or why
+            rest = [p for p in net.places if p not in seen]
         for p in list(rest):
             if self.left() <= 0:
                 break
@@ -377,7 +439,10 @@ class _Run:
         got = self.dead_by_siphon(set(self._fired(ex))) if not ex.complete else None
         if got is not None:
             return got
-        if not ex.complete:  # a deadlock deeper than the exploration, by random walks
+        if not ex.complete:  # a transition dead later, or a deadlock deeper than the exploration
+            got = self.dead_later(ex, self.left() * 0.15)
+            if got is not None:
+                return got
             r = self.reach(Deadlock(), self.left() * 0.3, method="walk")
             if r.verdict == Verdict.TRUE:
                 return Verdict.FALSE, r.method, Evidence(
@@ -387,6 +452,45 @@ class _Run:
         if graph is not None:
             return self._live_on(graph)
         return self.unknown(f"liveness needs the complete graph: {why}")
+
+    def dead_later(self, ex, seconds: float) -> tuple | None:
+        """A transition dead after some firing sequence (so not live), from a siphon empty there, or None.
+
+        The markings tried: the exploration's last stored one (the deepest) and the end of each
+        random walk for ``seconds``. At each, the places that may still be marked are closed
+        forward (:func:`empty_siphon`); a transition reading the rest never fires again. The
+        sequence is replayed on the kernel to that marking and the siphon re-checked there.
+        """
+        from pnrd_formal.petri.firing import fire_sequence
+
+        net = self.net
+
+        def at(trace: tuple[str, ...]) -> tuple | None:
+            m = tuple(fire_sequence(net, net.initial, trace))  # the kernel's marking, not the search's
+            siphon, dead = empty_siphon(net, m)
+            if not dead:
+                return None
+            ok, why = check_siphon(net.with_initial(m), siphon, dead[:1])
+            if not ok:  # pragma: no cover - built to pass: never answer on a certificate that fails
+                self.reasons.append(f"siphon rejected: {why}")
+                return None
+            return Verdict.FALSE, "structural", Evidence(
+                "trace", f"after {len(trace)} firing(s) (replayed on the kernel) the places {', '.join(siphon[:5])}"
+                f"{' ...' if len(siphon) > 5 else ''} ({len(siphon):,}) form an empty siphon: it stays empty, so "
+                f"{dead[0]} (an input in it) never fires again: it is not live (re-checked: every transition that "
+                "outputs into the siphon takes from it)", trace,
+                {"siphon": siphon, "never_fires_again": dead[0], "dead_transitions": len(dead)}), ""
+
+        if ex.count > 1:
+            got = at(ex.trace(ex.count - 1))
+            if got is not None:
+                return got
+        for _, via, n in self.walks(seconds):
+            if n > 1:
+                got = at(tuple(net.transitions[int(j)] for j in via[1:n]))
+                if got is not None:
+                    return got
+        return None
 
     def _live_on(self, graph) -> tuple:
         from pnrd_formal.check.graph_certificate import check_components
@@ -427,16 +531,15 @@ class _Run:
             certificate={"states": graph.n, "edges": graph.edges, "components": ncomp, "bottom_components": k}), ""
 
 
-def _end(net, trace) -> tuple[int, ...]:
-    from pnrd_formal.petri.firing import fire_sequence
+def _markings(net, idx: list[int]) -> list[tuple[int, ...]]:
+    """The markings after each firing of the transition indices ``idx`` from the initial marking (exact integers)."""
+    from pnrd_formal.petri.firing import fire_index
 
-    return tuple(fire_sequence(net, net.initial, trace))
-
-
-def _enabled(net, m, t: str) -> bool:
-    from pnrd_formal.petri.firing import is_enabled
-
-    return is_enabled(net, m, t)
+    out, m = [], tuple(net.initial)
+    for j in idx:
+        m = fire_index(net, m, j)
+        out.append(m)
+    return out
 
 
 # -- OneSafe from P-semiflows -------------------------------------------------------------------
@@ -470,34 +573,15 @@ def one_safe_by_semiflows(net, *, limit: int | None = None) -> list[dict[str, An
     return None
 
 
-def check_one_safe_semiflows(net, cert: list[dict[str, Any]]) -> tuple[bool, str]:
-    """Re-check a semiflow cover exactly: each y ≥ 0 with y·Δ_t = 0 for every t; every place p in some y with y·m0 < 2·y_p."""
-    covered: set[int] = set()
-    for y in cert:
-        try:
-            vec = {net.place_index(p): c for p, c in y.items()}
-        except Exception as exc:  # noqa: BLE001 - an unknown place: the certificate is not about this net
-            return False, str(exc)
-        if any(type(c) is not int or c < 0 for c in vec.values()):
-            return False, "a coefficient is not a non-negative integer"
-        for j, d in enumerate(net.deltas()):
-            if sum(vec.get(i, 0) * c for i, c in d):
-                return False, f"y·Δ is not 0 for transition {net.transitions[j]}"
-        total = sum(c * int(net.initial[i]) for i, c in vec.items())
-        covered |= {i for i, c in vec.items() if c and total < 2 * c}
-    missing = [net.places[i] for i in range(len(net.places)) if i not in covered]
-    if missing:
-        return False, f"place {missing[0]} is not bounded by 1"
-    return True, ""
-
-
 # -- dead transitions from the empty siphon ---------------------------------------------------
 
 
-def empty_siphon(net) -> tuple[list[str], list[str]]:
-    """The largest siphon empty at the start and the transitions reading it (never fired), by the forward closure
-    of the places that may be marked (:func:`pnrd_formal.petri.structure.markable`)."""
+def empty_siphon(net, marking=None) -> tuple[list[str], list[str]]:
+    """The largest siphon empty at the start (or at ``marking``) and the transitions reading it (never fired from
+    there), by the forward closure of the places that may be marked (:func:`pnrd_formal.petri.structure.markable`)."""
     from pnrd_formal.petri.structure import markable
+
+    m = net.initial if marking is None else marking
 
     n_t = len(net.transitions)
     pre = {j: [i for i, _ in net.pre_arcs[j]] for j in range(n_t)}
@@ -506,7 +590,7 @@ def empty_siphon(net) -> tuple[list[str], list[str]]:
     for j, ins in pre.items():
         for i in ins:
             cons.setdefault(i, []).append(j)
-    marked, fire = markable((i for i, v in enumerate(net.initial) if v > 0), pre, post, cons)
+    marked, fire = markable((i for i, v in enumerate(m) if v > 0), pre, post, cons)
     siphon = [net.places[i] for i in range(len(net.places)) if i not in marked]
     return siphon, [net.transitions[j] for j in range(n_t) if j not in fire]
 
