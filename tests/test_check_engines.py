@@ -13,7 +13,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from pnrd_formal.check import best_first, bmc, explicit, induction, state_equation, walk
+from pnrd_formal.check import best_first, bmc, explicit, induction, parikh, state_equation, walk
 from pnrd_formal.check.certificate import check_farkas, check_trace
 from pnrd_formal.check.formula import (
     BoolOp, Compare, Const, Deadlock, Fireable, Formula, IntConst, IntOp, Not, Quantifier, TokensCount, bind,
@@ -189,6 +189,7 @@ ENGINES = {
     "induction": lambda net, b: induction.prove(net, b, deadline=within(3)),
     "walk": lambda net, b: walk.search(net, b, timeout=120, length=60, max_walks=30),
     "best-first": lambda net, b: best_first.search(net, b, deadline=within(10), max_bytes=1 << 20),
+    "parikh": lambda net, b: parikh.prove(net, b, deadline=within(10)),
 }
 
 

@@ -21,7 +21,7 @@ from pnrd_formal.petri.firing import fire_sequence
 from pnrd_formal.petri.net import PetriNet
 from pnrd_formal.pnml import read_pnml
 from tests.test_check_ctl import DATA, INSTANCES, plain_graph
-from tests.test_check_engines import nets, ref_enabled
+from tests.test_check_engines import make_net, nets, ref_enabled
 
 LAW = settings(derandomize=True, max_examples=60, deadline=None,
                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -286,3 +286,27 @@ def test_no_deadlock_in_a_safe_net_from_one_linear_system():
     dead = PetriNet.from_arcs("stop", ["a", "b"], ["t"], [("a", "t", 1), ("t", "b", 1)], {"a": 1})
     run = gp._Run(Session(dead, max_states=1), "ReachabilityDeadlock", time.perf_counter() + 30)
     assert run.deadlock_free_safe(gp.one_safe_by_semiflows(dead)) is None and "relaxation" in run.reasons[-1]
+
+
+def test_a_deep_deadlock_of_a_safe_net_by_the_guided_search():
+    """Two tokens walk two chains in step (each transition takes both): E F deadlock multiplies out to 2^12 linear
+    systems, the safe net's rows are one conjunction, and the best-first search towards them finds the end."""
+    n = 12
+    places = [f"{c}{i}" for i in range(n + 1) for c in "ab"]
+    arcs = []
+    for i in range(n):
+        arcs += [(f"a{i}", f"t{i}", 1), (f"b{i}", f"t{i}", 1), (f"t{i}", f"a{i + 1}", 1), (f"t{i}", f"b{i + 1}", 1)]
+    net = PetriNet.from_arcs("steps", places, [f"t{i}" for i in range(n)], arcs, {"a0": 1, "b0": 1})
+    run = gp._Run(Session(net, max_states=1), "ReachabilityDeadlock", time.perf_counter() + 30)
+    got = run.deadlock_by_search()
+    assert got is not None and got[0].value == "TRUE" and len(got[2].trace) == n
+    assert fire_sequence(net, net.initial, got[2].trace)[places.index(f"a{n}")] == 1
+
+
+def test_a_marking_meeting_the_rows_but_not_dead_is_no_deadlock():
+    """u is inhibited by a, so it has no row: the first marking meeting t1's row (a empty) enables u. The replay
+    on the kernel refuses it, and nothing is claimed."""
+    net = make_net(["a", "b", "c"], ["t1", "u"], [("a", "t1", 1), ("t1", "b", 1), ("b", "u", 1), ("u", "c", 1)],
+                   {"a": 1}, inhibitors=[("a", "u", 1)])
+    run = gp._Run(Session(net, max_states=1), "ReachabilityDeadlock", time.perf_counter() + 30)
+    assert run.deadlock_by_search() is None and "not a deadlock" in run.reasons[-1]

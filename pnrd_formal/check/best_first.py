@@ -123,19 +123,30 @@ class _NetArrays:
             chg_tr += down[i]
             chg_ptr[2 * i + 2] = len(chg_tr)
         self.chg = (chg_ptr, np.array(chg_tr, dtype=np.int64))
+        self.out = np.zeros(max(1, nt), dtype=np.int64)
+
+    def enabled(self, m: np.ndarray) -> np.ndarray:
+        """The transitions enabled at ``m`` (indices; a view of a buffer the next call overwrites)."""
+        n = self._enabled_list(m, *self.pre, *self.inh, *self.pivots, self.out)
+        return self.out[:n]
 
 
 #: the last net's arrays, with the net they are of (one entry: a chase searches one net many times)
 _LAST: list = [None, None]
 
 
+def net_arrays(net: PetriNet) -> _NetArrays:
+    """The kernels' arrays of ``net``, built once for the last net asked (the Parikh realisation shares them)."""
+    if _LAST[0] is not net:
+        _LAST[:] = [net, _NetArrays(net)]
+    return _LAST[1]
+
+
 class _Arrays:
     """The net (:class:`_NetArrays`, reused for the same net) and the target in the arrays the kernels read."""
 
     def __init__(self, net: PetriNet, systems: list) -> None:
-        if _LAST[0] is not net:
-            _LAST[:] = [net, _NetArrays(net)]
-        base = _LAST[1]
+        base = net_arrays(net)
         self._enabled_list = base._enabled_list
         self.pre, self.inh, self.pivots, self.post = base.pre, base.inh, base.pivots, base.post
         self.cons, self.delta, self.chg = base.cons, base.delta, base.chg

@@ -134,8 +134,33 @@ class _Run:
             got = self.deadlock_free_safe(cover)
             if got is not None:
                 return got
-        r = self.reach(Deadlock(), self.left())
+        r = self.reach(Deadlock(), self.left() * (0.6 if cover is not None else 1.0))
+        if r.verdict == Verdict.UNKNOWN and cover is not None and self.left() > 0:
+            got = self.deadlock_by_search()
+            if got is not None:
+                return got
         return r.verdict, r.method, r.evidence, r.reason
+
+    def deadlock_by_search(self) -> tuple | None:
+        """A deadlock of a safe net, by the best-first search towards its linear form (the rows of
+        :meth:`deadlock_free_safe`, one conjunction: the guided search's target), or None. Every transition with
+        unit inputs and no inhibitor is disabled there; the found marking is checked to be a deadlock by the
+        kernel's replay (a transition with other arcs may still be enabled: then nothing is claimed)."""
+        from pnrd_formal.check.best_first import search
+
+        target = BoolOp("and", tuple(_disabled_rows(self.net)))
+        ans = search(self.net, bind(target, self.net), deadline=self.deadline,
+                     max_bytes=self.session.limits.max_bytes)
+        if ans.answer.value != "reachable":
+            self.reasons.append(f"best-first towards the safe net's deadlock rows: {ans.reason}")
+            return None
+        trace = ans.evidence.trace
+        if not self.replayed(trace, Deadlock()):
+            self.reasons.append("best-first: the marking it found enables a transition (not a deadlock)")
+            return None
+        return Verdict.TRUE, ans.method, Evidence(
+            "trace", f"a deadlock, {len(trace)} firing(s) found by the best-first search towards the rows every "
+            "deadlock of this safe net meets, replayed on the kernel (no transition enabled at its end)", trace), ""
 
     def safe_cover(self, seconds: float) -> list[dict[str, int]] | None:
         """Vectors proving every place holds at most one token: P-semiflows (exact, from the net's Farkas table) or
@@ -168,12 +193,7 @@ class _Run:
         if not ok:  # pragma: no cover - built to pass
             self.reasons.append(f"cover rejected: {why}")
             return None
-        rows: list[StateFormula] = []
-        for j, t in enumerate(net.transitions):
-            pre = net.pre_arcs[j]
-            if pre and not net.inhibitor_arcs[j] and all(w == 1 for _, w in pre):
-                rows.append(Compare("le", TokensCount(tuple(net.places[i] for i, _ in pre)), IntConst(len(pre) - 1)))
-        rows += [Compare("le", _tokens(p), IntConst(1)) for p in net.places]
+        rows = _disabled_rows(net) + [Compare("le", _tokens(p), IntConst(1)) for p in net.places]
         ans = self.session.run("state-equation", bind(BoolOp("and", tuple(rows)), net), self.deadline)
         if ans.answer.value != "unreachable":
             self.reasons.append(f"the safe-net deadlock relaxation: {ans.reason or 'reachable'}")
@@ -540,6 +560,17 @@ def _markings(net, idx: list[int]) -> list[tuple[int, ...]]:
         m = fire_index(net, m, j)
         out.append(m)
     return out
+
+
+def _disabled_rows(net) -> list[StateFormula]:
+    """For each transition with unit input arcs and no inhibitor arc, Σ_{•t} m ≤ |•t| − 1: where every place holds at
+    most one token, exactly the markings that do not enable it."""
+    rows: list[StateFormula] = []
+    for j in range(len(net.transitions)):
+        pre = net.pre_arcs[j]
+        if pre and not net.inhibitor_arcs[j] and all(w == 1 for _, w in pre):
+            rows.append(Compare("le", TokensCount(tuple(net.places[i] for i, _ in pre)), IntConst(len(pre) - 1)))
+    return rows
 
 
 # -- OneSafe from P-semiflows -------------------------------------------------------------------

@@ -63,6 +63,7 @@ METHODS: dict[str, Method] = {m.name: m for m in (
     Method("state-equation", "pnrd_formal.check.state_equation", "unreachable", 0.15,
            {"state-equation": "STATE_EQUATION", "state-equation+traps": "STATE_EQUATION TRAPS"}, share_large=0.5),
     Method("explicit", "pnrd_formal.check.explicit", "both", 0.6, {"explicit": "EXPLICIT"}),
+    Method("parikh", "pnrd_formal.check.parikh", "reachable", 0.15, {"parikh": "STATE_EQUATION PARIKH_WALK"}),
     Method("best-first", "pnrd_formal.check.best_first", "reachable", 0.6, {"best-first": "EXPLICIT HEURISTIC"}),
     Method("walk", "pnrd_formal.check.walk", "reachable", 0.3, {"walk": "RANDOM_WALK"}),
     Method("bmc", "pnrd_formal.check.bmc", "reachable", 0.5, {"bmc": "BMC SAT_SMT"}, child=True),

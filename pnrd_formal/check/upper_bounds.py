@@ -4,8 +4,8 @@ The bound of places P is the largest k such that ``tokens(P) >= k`` is reachable
 answered as two reachability questions with the evidence of each:
 
 * **the value is reached**: a firing sequence to a marking with ``tokens(P) >= lo``, replayed on
-  the kernel (the initial marking, the explicit search's best stored marking, the best-first search, a random
-  walk, BMC);
+  the kernel (the initial marking, the explicit search's best stored marking, an integer solution of the state
+  equation fired in order (:mod:`pnrd_formal.check.parikh`), the best-first search, a random walk, BMC);
 * **one more is unreachable**: ``tokens(P) >= hi + 1`` is proved unreachable by the state
   equation (``hi`` suggested by the LP maximum of ``Σ m[P]`` over m = m0 + A·x, and the proof a
   Farkas certificate re-checked exactly: P-invariant bounds are its special case), by a complete
@@ -33,9 +33,10 @@ from pnrd_formal.check.result import Evidence, PropertyResult, Reach, ReachAnswe
 Session = Any
 
 #: share of the time the LP maximum may use (the proof of hi + 1 then runs on what is left), and the shares of
-#: what is left for the witnesses: the explicit search (its store grows across the properties of a net), walks,
-#: then BMC the rest (the best-first search before the walks: for the proven bound when there is one, else one more)
-_LP_SHARE, _EXPLICIT_SHARE, _GUIDED_SHARE, _WALK_SHARE = 0.3, 0.6, 0.4, 0.5
+#: what is left for the witnesses: the explicit search (its store grows across the properties of a net), an integer
+#: solution of the state equation realised (for the proven bound), the best-first search (the proven bound when there
+#: is one, else one more), walks, then BMC the rest
+_LP_SHARE, _EXPLICIT_SHARE, _PARIKH_SHARE, _GUIDED_SHARE, _WALK_SHARE = 0.3, 0.6, 0.3, 0.4, 0.5
 
 
 def _tokens(m, places: list[int]) -> int:
@@ -160,12 +161,14 @@ def upper_bound(session: Session, prop: Any, *, method: str, deadline: float) ->
             reasons.append(f"explicit: {session.memo['explicit'].stopped or 'time limit'}")
     # 3. deeper witnesses: the best-first search straight for the proven bound (guided to it), walks one token more
     # at a time, then BMC straight for the proven bound
-    plan = (("best-first", _GUIDED_SHARE), ("walk", _WALK_SHARE), ("bmc", 1.0)) if method == "auto" else \
-        ((method, 1.0),) if method in ("best-first", "walk", "bmc") else ()
+    plan = (("parikh", _PARIKH_SHARE), ("best-first", _GUIDED_SHARE), ("walk", _WALK_SHARE), ("bmc", 1.0)) \
+        if method == "auto" else ((method, 1.0),) if method in ("parikh", "best-first", "walk", "bmc") else ()
     for name, share in plan:
+        if name == "parikh" and hi is None:
+            continue  # an integer solution for one more token at a time would be a walk's job
         until = time.perf_counter() + (deadline - time.perf_counter()) * share
         while (hi is None or lo < hi) and time.perf_counter() < until:
-            want = hi if name in ("bmc", "best-first") and hi is not None else lo + 1
+            want = hi if name in ("bmc", "best-first", "parikh") and hi is not None else lo + 1
             ans = session.run(name, bind(spec.at_least(want), net), until)
             if ans.answer != Reach.REACHABLE:
                 reasons.append(f"{ans.method} (tokens >= {want}): {ans.reason}")

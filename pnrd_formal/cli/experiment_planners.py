@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --nets: tokens a place the planners' encoding assumes when the checker proves no bound")
     p.add_argument("--planners", type=name_list, default=["bfs"],
                    help="comma-separated entrants: planner names and the checker's methods check:auto, "
-                        "check:explicit, check:best-first, check:walk, check:state-equation, check:bmc, check:induction "
+                        "check:explicit, check:parikh, check:best-first, check:walk, check:state-equation, check:bmc, check:induction "
                         "(default: bfs)")
     p.add_argument("--timeout", type=timeout_seconds, default=60.0, help="seconds per run (default 60, at most a week)")
     p.add_argument("--max-blocks", type=int_in(1, 10**9, "--max-blocks"), default=MAX_RANDOM_BLOCKS, metavar="N",
