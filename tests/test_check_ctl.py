@@ -292,10 +292,16 @@ def test_without_the_graph_the_initial_marking_is_decided_from_reachability_answ
     assert whole.verdict.value == "TRUE" and whole.method == "ctl-explicit"
     local = check_property(Session(net, max_states=1), Property("p", None, ctl=f), timeout=30)
     assert local.verdict.value == "TRUE" and local.method == "ctl-local", local.reason
+    # A G ¬both is invariant (the state equation proves it: the A X part folds to true); E X E F is asked
+    assert local.evidence.certificate["parts"] and local.evidence.certificate["invariants"]
+    g = CtlBool("and", (Temporal("E", "X", (Temporal("E", "F", (Atom(Fireable(("x2",))),)),)),
+                        Temporal("A", "X", (Temporal("E", "F", (Atom(Fireable(("x1",))),)),))))
+    local = check_property(Session(net, max_states=1), Property("p", None, ctl=g), timeout=30)
+    assert local.verdict.value == "TRUE" and local.method == "ctl-local", local.reason
     assert len(local.evidence.certificate["parts"]) >= 2
     # E G needs the graph: UNKNOWN with the reason, never a guess
-    eg = check_property(Session(net, max_states=1), Property("p", None, ctl=Temporal("E", "G", (Atom(Const(True)),))),
-                        timeout=5)
+    eg = check_property(Session(net, max_states=1),
+                        Property("p", None, ctl=Temporal("E", "G", (Atom(Fireable(("e1",))),))), timeout=5)
     assert eg.verdict.value == "UNKNOWN" and "needs the graph" in eg.reason
 
 

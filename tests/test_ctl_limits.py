@@ -118,7 +118,8 @@ def test_a_deadline_inside_a_fixpoint_gives_unknown_on_time(net, monkeypatch):
         return pieces[-1]
 
     monkeypatch.setattr(_graph_jit, "until_steps", slow)
-    f = Temporal("E", "F", (Atom(Compare("ge", TokensCount(("res",)), IntConst(0))),))  # every state: a long BFS
+    # nearly every state (all but those with every resource taken): a long BFS; not invariant, so it does not fold
+    f = Temporal("E", "F", (Atom(Compare("ge", TokensCount(("res",)), IntConst(1))),))
     budget = 0.05
     t0 = time.perf_counter()
     r = check_property(session, Property("p", None, ctl=f), timeout=budget)

@@ -39,7 +39,8 @@ EXAMINATIONS: dict[str, str | None] = {
 
 #: the contest's technique names of the answers that come from outside the method registry
 #: (:data:`pnrd_formal.check.methods.METHODS` names the others)
-TECHNIQUES = {"ctl-explicit": "EXPLICIT", "ctl-local": "EXPLICIT STATE_EQUATION", "structural": "TOPOLOGICAL",
+TECHNIQUES = {"ctl-explicit": "EXPLICIT", "ctl-local": "EXPLICIT STATE_EQUATION", "ctl-simplify": "STATE_EQUATION",
+              "structural": "TOPOLOGICAL",
               "global": "EXPLICIT"}
 
 

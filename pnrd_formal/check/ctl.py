@@ -33,8 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from pnrd_formal.check.ctl_formula import Atom, Ctl, CtlBool, CtlNot, Temporal, state_formula
-from pnrd_formal.check.formula import Formula, Quantifier, StateFormula, bind, holds_many, text as state_text
+from pnrd_formal.check.ctl_formula import Atom, Ctl, CtlBool, CtlNot, Temporal, state_formula, text as ctl_text
+from pnrd_formal.check.ctl_simplify import simplify
+from pnrd_formal.check.formula import Const, Formula, Quantifier, StateFormula, bind, holds_many, text as state_text
 from pnrd_formal.check.graph import TimeUp as _TimeUp
 from pnrd_formal.check.result import Evidence, PropertyResult, Verdict
 from pnrd_formal.limits import CTL_MAX_LASSO
@@ -53,6 +54,8 @@ _ATOM_CACHE = 16 << 20
 _ATOM_ROW_BYTES = 32
 #: bytes a step of an E G lasso takes while it is walked (its row in a list and a dict, as Python objects)
 _LASSO_STEP_BYTES = 160
+#: share of a property's time for proving its state subformulas invariant (:mod:`pnrd_formal.check.ctl_simplify`)
+_SIMPLIFY_SHARE = 0.25
 #: least memory a reachability question at the initial marking is started with beside a graph (else UNKNOWN)
 _LOCAL_MIN_BYTES = 16 << 20
 
@@ -459,12 +462,32 @@ def check(session, prop, *, deadline: float) -> PropertyResult:
     """Answer one CTL property by ``deadline`` (a perf_counter instant; see module doc): on the complete graph, else
     at the initial marking, else UNKNOWN."""
     from pnrd_formal.check.explicit import _warm
-    from pnrd_formal.check.graph import Graph, warm
+    from pnrd_formal.check.graph import warm
 
     _warm()  # loaded already where the caller warmed the kernels before its clock (methods.warm)
     warm()
     t0 = time.perf_counter()
-    formula: Ctl = prop.ctl
+    formula, proofs = simplify(session, prop.ctl, deadline=t0 + (deadline - t0) * _SIMPLIFY_SHARE)
+    if isinstance(formula, Atom) and isinstance(formula.formula, Const):
+        return PropertyResult(prop.id, Verdict.TRUE if formula.formula.value else Verdict.FALSE, "ctl-simplify",
+                              time.perf_counter() - t0, Evidence(
+                                  "composite", f"{len(proofs)} state subformula(s) proved invariant over the reachable "
+                                  "markings (state equation, Farkas certificates re-checked exactly) fold the formula "
+                                  f"to {str(formula.formula.value).lower()}", certificate={"invariants": proofs}))
+    result = _decide(session, prop, formula, deadline, t0)
+    if proofs and result.verdict != Verdict.UNKNOWN:  # the answer rests on the invariants too: they go with it
+        ev = result.evidence
+        result = PropertyResult(result.id, result.verdict, result.method, result.seconds, Evidence(
+            ev.kind, f"{ev.summary} (after {len(proofs)} invariant state subformula(s) folded: "
+            f"{ctl_text(formula)})", ev.trace, {**dict(ev.certificate), "invariants": proofs}, ev.reduction),
+            result.reason)
+    return result
+
+
+def _decide(session, prop, formula: Ctl, deadline: float, t0: float) -> PropertyResult:
+    """The formula (perhaps simplified) on the graph, else at the initial marking, else UNKNOWN (module doc)."""
+    from pnrd_formal.check.graph import Graph
+
     graph, why = session.graph(deadline, partial=True)
     if graph is not None:
         t_use = time.perf_counter()
