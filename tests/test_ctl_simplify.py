@@ -10,8 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from pnrd_formal.check.ctl_formula import Atom, CtlBool, CtlNot, Temporal
-from pnrd_formal.check.ctl_simplify import fold, simplify, units
-from pnrd_formal.check.formula import Compare, Const, Deadlock, IntConst, Not, TokensCount
+from pnrd_formal.check.ctl_simplify import fold, parts, simplify, units
+from pnrd_formal.check.formula import BoolOp, Compare, Const, Deadlock, IntConst, Not, TokensCount
 from pnrd_formal.check.portfolio import Session, check_property
 from pnrd_formal.check.properties import Property
 from pnrd_formal.petri.net import PetriNet
@@ -23,8 +23,8 @@ from tests.test_check_engines import nets, ref_holds
 @LAW
 @given(st.data())
 def test_folding_true_invariants_keeps_the_truth(data):
-    """Any set of state subformulas that are really invariant on the reachable markings (found by brute force),
-    folded: the formula's truth at m0 is the plain evaluator's."""
+    """Any set of state subformulas (maximal ones and their operands) that are really invariant on the reachable
+    markings (found by brute force), folded: the formula's truth at m0 is the plain evaluator's."""
     net = data.draw(nets())
     graph = plain_graph(net)
     if graph is None:
@@ -32,7 +32,10 @@ def test_folding_true_invariants_keeps_the_truth(data):
     states, succ = graph
     f = data.draw(ctl_formulas(net))
     known = {}
-    for s in units(f):
+    queue = units(f)
+    while queue:  # each maximal state subformula and, below it, every operand of and/or/not
+        s = queue.pop(0)
+        queue.extend(parts(s))
         values = {bool(ref_holds(net, s, m)) for m in states}
         if len(values) == 1 and data.draw(st.booleans()):
             known[s] = values.pop()
@@ -77,3 +80,15 @@ def test_a_formula_folded_to_a_constant_is_answered_from_its_proofs():
     g = CtlBool("and", (Temporal("A", "G", (safe,)), Temporal("E", "F", (CtlNot(Atom(Deadlock())),))))
     r = check_property(Session(net), Property("p", None, ctl=g), timeout=20)
     assert r.verdict.value == "TRUE" and r.evidence.certificate["invariants"], r
+
+
+def test_an_operand_proved_invariant_folds_inside_its_state_formula():
+    """(cs1 + cs2 >= 2) or fireable(e1): the disjunction is not invariant, its first operand is (false everywhere):
+    what is left is fireable(e1)."""
+    from pnrd_formal.check.formula import Fireable
+
+    net = mutex_net()
+    both = Compare("ge", TokensCount(("cs1", "cs2")), IntConst(2))
+    f = Temporal("A", "G", (Atom(BoolOp("or", (both, Fireable(("e1",))))),))
+    got, proofs = simplify(Session(net), f, deadline=time.perf_counter() + 20)
+    assert got == Temporal("A", "G", (Atom(Fireable(("e1",))),)) and [p["invariant"] for p in proofs] == [False]

@@ -2,7 +2,8 @@
 none, is a constant there.
 
 A CTL formula is evaluated on the reachable markings only (every state of every path from m0
-is reachable), so a state subformula s proved *invariant* -- ``E F s`` unreachable (s is false
+is reachable), so a state subformula s (a maximal one, or, where that is not invariant, one of its
+``and``/``or``/``not`` operands, down to the atoms) proved *invariant* -- ``E F s`` unreachable (s is false
 in every reachable marking) or ``E F ¬s`` unreachable (s is true in every one) -- may be replaced
 by the constant. Each proof is the state equation's (:mod:`pnrd_formal.check.state_equation`:
 a Farkas certificate re-checked in exact integers), asked only in the direction the initial
@@ -28,9 +29,11 @@ import time
 from typing import Any
 
 from pnrd_formal.check.ctl_formula import Atom, Ctl, CtlBool, CtlNot, Temporal, state_formula
-from pnrd_formal.check.formula import Const, Deadlock, Not, StateFormula, bind, text as state_text
+from pnrd_formal.check.formula import BoolOp, Const, Deadlock, Not, StateFormula, bind, text as state_text
 
 _TRUE, _FALSE = Atom(Const(True)), Atom(Const(False))
+#: state-equation questions asked per formula at most (each subformula, then the operands of one not proved)
+_MAX_QUESTIONS = 64
 
 
 def _const(f: Ctl) -> bool | None:
@@ -54,11 +57,44 @@ def units(f: Ctl) -> list[StateFormula]:
     return out
 
 
+def parts(s: StateFormula) -> tuple[StateFormula, ...]:
+    """The operands of a Boolean state formula (``and``/``or``/``not``), the smaller questions when ``s`` itself is
+    not invariant; none for an atom."""
+    if isinstance(s, BoolOp):
+        return s.args
+    if isinstance(s, Not):
+        return (s.arg,)
+    return ()
+
+
+def fold_state(s: StateFormula, known: dict[StateFormula, bool]) -> StateFormula:
+    """``s`` with its subformulas of ``known`` replaced by constants, folded through ``and``/``or``/``not``."""
+    if s in known:
+        return Const(known[s])
+    if isinstance(s, Not):
+        a = fold_state(s.arg, known)
+        return Const(not a.value) if isinstance(a, Const) else Not(a)
+    if isinstance(s, BoolOp):
+        absorbing = s.op == "or"
+        kept = []
+        for a in (fold_state(x, known) for x in s.args):
+            if isinstance(a, Const):
+                if a.value == absorbing:
+                    return Const(absorbing)
+            else:
+                kept.append(a)
+        if not kept:
+            return Const(not absorbing)
+        return kept[0] if len(kept) == 1 else BoolOp(s.op, tuple(kept))
+    return s
+
+
 def fold(f: Ctl, known: dict[StateFormula, bool]) -> Ctl:
     """``f`` with each state subformula of ``known`` replaced by its constant, the constants folded (module doc)."""
     s = state_formula(f)
     if s is not None:
-        return Atom(Const(known[s])) if s in known else f
+        folded = fold_state(s, known)
+        return f if folded == s else Atom(folded)
     if isinstance(f, CtlNot):
         a = fold(f.arg, known)
         c = _const(a)
@@ -104,15 +140,20 @@ def simplify(session, f: Ctl, *, deadline: float) -> tuple[Ctl, list[dict[str, A
     net = session.net
     known: dict[StateFormula, bool] = {}
     proofs: list[dict[str, Any]] = []
-    for s in units(f):
-        if time.perf_counter() >= deadline:
-            break
-        bound = bind(s, net)
-        at_start = bound.holds(tuple(net.initial))
+    queue = units(f)  # the largest first; the operands of one not proved come after
+    asked = 0
+    while queue and asked < _MAX_QUESTIONS and time.perf_counter() < deadline:
+        s = queue.pop(0)
+        if s in known or isinstance(s, Const):
+            continue
+        asked += 1
+        at_start = bind(s, net).holds(tuple(net.initial))
         ask = Not(s) if at_start else s  # the direction m0 leaves open
         ans = session.run("state-equation", bind(ask, net), deadline)
         if ans.answer.value == "unreachable":
             known[s] = at_start
             proofs.append({"subformula": state_text(s), "invariant": at_start, "method": ans.method,
                            "evidence": ans.evidence.to_json()})
+        else:
+            queue.extend(parts(s))
     return fold(f, known), proofs  # constants the formula had already fold too (E G true is true)
