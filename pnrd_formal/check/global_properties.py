@@ -204,7 +204,7 @@ class _Run:
             f"satisfies {len(rows) - len(net.places):,} linear rows (one per transition with unit inputs and no "
             "inhibitor: the sum of its inputs is below their number); that system is unreachable by the state "
             "equation (Farkas certificate re-checked exactly)",
-            certificate={"semiflows": cover, "rows": len(rows), **dict(ans.evidence.certificate)}), ""
+            certificate={"sub_invariants": cover, "rows": len(rows), **dict(ans.evidence.certificate)}), ""
 
     def walks(self, seconds: float):
         """Random walks (:func:`pnrd_formal.check.walk.walks`) for ``seconds``: ``(rows, via, n)`` per walk."""
@@ -300,7 +300,8 @@ class _Run:
             if ok:
                 return Verdict.TRUE, "structural", Evidence(
                     "structural", f"{len(cert)} sub-invariant(s) y ≥ 0 (y·Δ_t ≤ 0 for every t: no firing increases "
-                    "y·m) with y·m0 < 2·y_p cover every place (re-checked exactly)", certificate={"semiflows": cert}), ""
+                    "y·m) with y·m0 < 2·y_p cover every place (re-checked exactly)",
+                    certificate={"sub_invariants": cert}), ""
             self.reasons.append(f"cover rejected: {why}")  # pragma: no cover - built to pass
         ex = self.explore(0.4)
         hit = ex.find(bind(two, net), time.perf_counter())  # only the rows stored: no exploration here
@@ -563,8 +564,8 @@ def _markings(net, idx: list[int]) -> list[tuple[int, ...]]:
 
 
 def _disabled_rows(net) -> list[StateFormula]:
-    """For each transition with unit input arcs and no inhibitor arc, Σ_{•t} m ≤ |•t| − 1: where every place holds at
-    most one token, exactly the markings that do not enable it."""
+    """For each transition with unit input arcs and no inhibitor arc, Σ_{•t} m ≤ |•t| − 1: where every place holds
+    at most one token, exactly the markings that do not enable it."""
     rows: list[StateFormula] = []
     for j in range(len(net.transitions)):
         pre = net.pre_arcs[j]

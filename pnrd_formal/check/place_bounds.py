@@ -125,12 +125,13 @@ def bound_cover(net: PetriNet, k: int, *, deadline: float, places: list[str] | N
         h.setOptionValue("time_limit", max(0.01, left))
         h.changeColBounds(p, 1.0, inf)
         h.run()
-        ok = h.getModelStatus() == highspy.HighsModelStatus.kOptimal
+        status = h.getModelStatus()
+        ok = status == highspy.HighsModelStatus.kOptimal
         value = h.getInfo().objective_function_value if ok else None
         sol = np.asarray(h.getSolution().col_value) if ok else None
         h.changeColBounds(p, 0.0, inf)
         if not ok:
-            return None, f"place {net.places[p]}: no sub-invariant weighs it (LP {h.modelStatusToString(h.getModelStatus())})"
+            return None, f"place {net.places[p]}: no sub-invariant weighs it (LP {h.modelStatusToString(status)})"
         if value >= k + 1 - _MARGIN:
             return None, f"place {net.places[p]}: the best sub-invariant bounds it by {value:.6g} (not {k})"
         y = _integers(net, sol, delta, k, p)
