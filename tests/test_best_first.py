@@ -164,3 +164,26 @@ def test_the_clock_is_read_between_children_on_a_wide_net():
     ans = best_first.search(net, b, deadline=t0 + 0.5)
     assert ans.answer == Reach.UNKNOWN and ans.reason.startswith("time limit")
     assert time.perf_counter() - t0 < 0.5 + 0.5
+
+
+def test_the_visitor_sees_each_expanded_marking_with_its_path():
+    """Every marking shown to the visitor is the one its path reaches on the kernel, with the transitions enabled
+    there; a true return stops the search (UNKNOWN, never a witness)."""
+    from pnrd_formal.petri.firing import enabled_indices, fire_sequence
+
+    net = PetriNet.from_arcs("chain", ["a", "b", "c", "d"], ["t", "u", "v"],
+                             [("a", "t", 1), ("t", "b", 1), ("b", "u", 1), ("u", "c", 1), ("c", "v", 1), ("v", "d", 1)],
+                             {"a": 2})
+    seen = []
+
+    def visit(m, moves, path):
+        trace = tuple(net.transitions[j] for j in path())
+        assert tuple(fire_sequence(net, net.initial, trace)) == tuple(int(v) for v in m)
+        assert sorted(moves.tolist()) == sorted(enabled_indices(net, tuple(int(v) for v in m)))
+        seen.append(trace)
+        return len(seen) == 3
+
+    target = bind(Compare("ge", TokensCount(("d",)), IntConst(2)), net)
+    ans = best_first.search(net, target, deadline=time.perf_counter() + 10, visit=visit)
+    assert ans.answer == Reach.UNKNOWN and "stopped by the caller" in ans.reason and len(seen) == 3
+    assert best_first.search(net, target, deadline=time.perf_counter() + 10).answer == Reach.REACHABLE

@@ -31,6 +31,7 @@ from __future__ import annotations
 import heapq
 import random
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -273,9 +274,23 @@ def warm() -> None:
         _WARM = True
 
 
-def search(net: PetriNet, bound: Bound, *, deadline: float, max_bytes: int = CheckLimits().max_bytes) -> ReachAnswer:
-    """Look for a marking satisfying ``bound`` by greedy best-first search (see module doc)."""
+def search(net: PetriNet, bound: Bound, *, deadline: float, max_bytes: int = CheckLimits().max_bytes,
+           visit: Callable[[np.ndarray, np.ndarray, Callable[[], list[int]]], bool] | None = None) -> ReachAnswer:
+    """Look for a marking satisfying ``bound`` by greedy best-first search (see module doc).
+
+    ``visit``, if given, sees every expanded marking: ``visit(m, enabled, path)`` with the
+    marking, the transitions enabled there (indices) and a function giving the firing indices
+    that lead to it; a true return stops the search (UNKNOWN, "stopped by the caller"). The
+    global properties collect what each marking shows on the way (:mod:`global_properties`).
+    """
     from pnrd_formal.check.certificate import check_trace
+
+    def path_to(k: int) -> list[int]:
+        out = []
+        while parent[k] >= 0:
+            out.append(via[k])
+            k = parent[k]
+        return out[::-1]
 
     t0 = time.perf_counter()
 
@@ -325,6 +340,8 @@ def search(net: PetriNet, bound: Bound, *, deadline: float, max_bytes: int = Che
         m = unpack(keys[node], places)
         arrays.score(jit, m)  # again: its relaxed plan marks the helpful transitions
         moves = np.sort(arrays.enabled(jit, m))  # in transition order, whatever the pivots
+        if visit is not None and visit(m, moves, lambda k=node: path_to(k)):
+            return unknown(f"stopped by the caller after {expanded:,} expansion(s)")
         helpful_moves = arrays.mark[moves] == arrays.stamp  # read now: scoring a child re-marks the array
         for n, (j, helpful) in enumerate(zip(moves.tolist(), helpful_moves.tolist())):
             if n % _CHECK_EVERY == _CHECK_EVERY - 1 and time.perf_counter() >= deadline:
@@ -357,12 +374,7 @@ def search(net: PetriNet, bound: Bound, *, deadline: float, max_bytes: int = Che
                 found = k
                 break
             frontier.push(k, h, depth[k], helpful)
-    path: list[str] = []
-    k = found
-    while parent[k] >= 0:
-        path.append(net.transitions[via[k]])
-        k = parent[k]
-    trace = tuple(reversed(path))
+    trace = tuple(net.transitions[j] for j in path_to(found))
     ok, why = check_trace(net, net.initial, trace, bound)
     if not ok:  # never report a witness the kernel does not confirm
         return unknown(f"witness rejected on replay: {why}")

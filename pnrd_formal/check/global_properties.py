@@ -25,6 +25,7 @@ y·m0 < 2·y_p bounds place p by 1. Anything else is UNKNOWN with the reason.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -215,13 +216,16 @@ class _Run:
             yield rows, via, n
 
     def chase(self, targets: dict[str, StateFormula], seen: "_Witnesses", seconds: float,
-              then: dict[str, int] | None = None) -> str:
+              then: dict[str, int] | None = None,
+              sees: Callable[[np.ndarray, np.ndarray], list[str]] | None = None) -> str:
         """Targeted search for the keys random walks missed: best-first search towards their disjunction.
 
-        Batches of :data:`_CHASE_BATCH` targets at a time; every key whose target holds at some
-        marking of a found firing sequence gets that sequence's prefix as its witness (``then``:
-        key -> a transition index appended, QuasiLiveness' firing itself), kept like a walk's and
-        replayed on the kernel with the others (:meth:`_Witnesses.build`). Returns why keys are left.
+        Batches of :data:`_CHASE_BATCH` targets at a time. Every marking the search expands is
+        shown to ``sees`` (marking, enabled transitions -> the keys it settles), so one search
+        settles whatever it passes by, not only its goal; it stops when its batch is settled.
+        Each key gets the firing sequence to the marking that settles it (``then``: key -> a
+        transition index appended, QuasiLiveness' firing itself), kept like a walk's and replayed
+        on the kernel with the others (:meth:`_Witnesses.build`). Returns why keys are left.
         """
         from pnrd_formal.check.best_first import search
 
@@ -230,26 +234,43 @@ class _Run:
         left = [k for k in targets if k not in seen]
         bounds = {k: bind(targets[k], net) for k in left}
         why = ""
+
+        def settle(k: str, idx: list[int]) -> None:
+            via = np.array([-1, *idx, *([then[k]] if then else [])], dtype=np.int64)
+            seen.in_walk(k, seen.walk(via, len(via)), len(via) - 1)
+
         while left and time.perf_counter() < end:
             batch = left[:_CHASE_BATCH]
+            want, open_ = set(left), set(batch)
+
+            def visit(m: np.ndarray, moves: np.ndarray, path) -> bool:
+                got = [k for k in sees(m, moves) if k in want] if sees is not None else []
+                if got:
+                    idx = path()
+                    for k in got:
+                        settle(k, idx)
+                        want.discard(k)
+                        open_.discard(k)
+                return not open_
+
             goal = bind(BoolOp("or", tuple(targets[k] for k in batch)), net) if len(batch) > 1 else bounds[batch[0]]
             share = (end - time.perf_counter()) / max(1, -(-len(left) // _CHASE_BATCH))
             ans = search(net, goal, deadline=time.perf_counter() + share,
-                         max_bytes=min(self.session.limits.max_bytes, WALK_MAX_BYTES * 8))
-            if ans.answer.value != "reachable":
+                         max_bytes=min(self.session.limits.max_bytes, WALK_MAX_BYTES * 8), visit=visit)
+            if ans.answer.value == "reachable":
+                idx = [net.transition_index(t) for t in ans.evidence.trace]
+                marks = np.array([net.initial, *_markings(net, idx)], dtype=object)
+                for k in [k for k in left if k not in seen]:
+                    hit = np.flatnonzero(holds_many(bounds[k], marks))
+                    if hit.size:
+                        settle(k, idx[:int(hit[0])])
+            elif open_:  # the batch not settled: its keys go to the back of the line
                 why = f"best-first search: {ans.reason}"
-                left = left[len(batch):] + batch if len(left) > len(batch) else []
+                rest = [k for k in left if k not in seen]
+                left = rest[len(batch):] + rest[:len(batch)] if len(rest) > len(batch) else rest
+                if len(rest) <= len(batch):
+                    break
                 continue
-            idx = [net.transition_index(t) for t in ans.evidence.trace]
-            marks = np.array([net.initial, *_markings(net, idx)], dtype=object)
-            got = []
-            for k in left:
-                hit = np.flatnonzero(holds_many(bounds[k], marks))
-                if hit.size:
-                    n = int(hit[0])
-                    via = np.array([-1, *idx[:n], *([then[k]] if then else [])], dtype=np.int64)
-                    seen.in_walk(k, seen.walk(via, len(via)), len(via) - 1)
-                    got.append(k)
             left = [k for k in left if k not in seen]
         return why or ("time limit" if left else "")
 
@@ -362,8 +383,10 @@ class _Run:
                     break
             rest = [t for t in rest if t not in seen]
         if rest:  # the ones the walks missed: a search towards them
+            names = net.transitions
             why = self.chase({t: Fireable((t,)) for t in rest}, seen, self.left() * 0.8,
-                             then={t: net.transition_index(t) for t in rest}) or why
+                             then={t: net.transition_index(t) for t in rest},
+                             sees=lambda m, moves: [names[j] for j in moves.tolist()]) or why
             rest = [t for t in rest if t not in seen]
         for t in rest:
             if self.left() <= 0:
@@ -426,7 +449,9 @@ class _Run:
             rest = [p for p in net.places if p not in seen]
         why = "time limit"
         if rest:  # the ones the walks missed: a search towards a change of each
-            why = self.chase({p: change(p) for p in rest}, seen, self.left() * 0.8) or why
+            start = np.array(m0, dtype=np.int64)
+            why = self.chase({p: change(p) for p in rest}, seen, self.left() * 0.8,
+                             sees=lambda m, moves: [net.places[i] for i in np.flatnonzero(m != start).tolist()]) or why
             rest = [p for p in net.places if p not in seen]
         for p in list(rest):
             if self.left() <= 0:
