@@ -45,6 +45,11 @@ def test_json_records(mutex, capsys):
     assert [(r["id"], r["verdict"]) for r in recs] == [("both", "FALSE"), ("enter2", "TRUE"), ("live", "TRUE"),
                                                        ("ctl", "TRUE")]
     assert recs[1]["evidence"]["trace"] == ["e2"]
+    # the CTL property, E F A G true, folds to true by its own constants (no proof needed)
+    assert recs[3]["method"] == "ctl-simplify" and "fold it to true" in recs[3]["evidence"]["summary"]
+    assert main(["check", "--net", str(mutex / "model.pnml"), "--properties", str(mutex / "props.xml"),
+                 "--json", "--method", "explicit"]) == 0
+    recs = json.loads(capsys.readouterr().out)["results"]
     assert recs[3]["method"] == "ctl-explicit" and "complete graph of 3 markings" in recs[3]["evidence"]["summary"]
 
 

@@ -458,7 +458,7 @@ def decide_on_graph(graph, net: PetriNet, formula: Ctl, deadline: float = float(
 # -- the checker's entry -----------------------------------------------------------------------
 
 
-def check(session, prop, *, deadline: float) -> PropertyResult:
+def check(session, prop, *, deadline: float, fold_invariants: bool = True) -> PropertyResult:
     """Answer one CTL property by ``deadline`` (a perf_counter instant; see module doc): on the complete graph, else
     at the initial marking, else UNKNOWN."""
     from pnrd_formal.check.explicit import _warm
@@ -467,13 +467,17 @@ def check(session, prop, *, deadline: float) -> PropertyResult:
     _warm()  # loaded already where the caller warmed the kernels before its clock (methods.warm)
     warm()
     t0 = time.perf_counter()
-    formula, proofs = simplify(session, prop.ctl, deadline=t0 + (deadline - t0) * _SIMPLIFY_SHARE)
+    formula, proofs = prop.ctl, []
+    if fold_invariants:  # the state equation's proofs (``--method explicit`` asks for the graph alone)
+        formula, proofs = simplify(session, prop.ctl, deadline=t0 + (deadline - t0) * _SIMPLIFY_SHARE)
     if isinstance(formula, Atom) and isinstance(formula.formula, Const):
+        value = str(formula.formula.value).lower()
+        summary = (f"{len(proofs)} state subformula(s) proved invariant over the reachable markings (state equation, "
+                   f"Farkas certificates re-checked exactly) fold the formula to {value}" if proofs else
+                   f"the formula's constants fold it to {value} (maximal-path semantics)")
         return PropertyResult(prop.id, Verdict.TRUE if formula.formula.value else Verdict.FALSE, "ctl-simplify",
-                              time.perf_counter() - t0, Evidence(
-                                  "composite", f"{len(proofs)} state subformula(s) proved invariant over the reachable "
-                                  "markings (state equation, Farkas certificates re-checked exactly) fold the formula "
-                                  f"to {str(formula.formula.value).lower()}", certificate={"invariants": proofs}))
+                              time.perf_counter() - t0, Evidence("composite", summary,
+                                                                 certificate={"invariants": proofs}))
     result = _decide(session, prop, formula, deadline, t0)
     if proofs and result.verdict != Verdict.UNKNOWN:  # the answer rests on the invariants too: they go with it
         ev = result.evidence

@@ -246,7 +246,7 @@ def check_property(session: Session, prop: Property, *, method: str = "auto", ti
             return PropertyResult(prop.id, Verdict.UNKNOWN, method, 0.0, NO_EVIDENCE,
                                   f"a CTL formula is decided on the explicit graph (--method auto or explicit), "
                                   f"not by {method}")
-        return ctl.check(session, prop, deadline=deadline)
+        return ctl.check(session, prop, deadline=deadline, fold_invariants=method == "auto")
     if prop.formula is None:
         return PropertyResult(prop.id, Verdict.UNKNOWN, "none", 0.0, NO_EVIDENCE, f"unsupported: {prop.unsupported}")
     if isinstance(prop.formula, UpperBound):
