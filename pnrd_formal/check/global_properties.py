@@ -289,18 +289,23 @@ class _Run:
             certs.append({"for": key, "method": ans.method, **ans.evidence.to_json()})
         return certs, ""
 
+    def siphon_holds(self, net, siphon: list[str], dead: str) -> bool:
+        """Re-check the siphon at ``net``'s initial marking (:func:`check_siphon`); a failure is kept as a reason."""
+        ok, why = check_siphon(net, siphon, [dead])
+        if not ok:  # pragma: no cover - built to pass: never answer on a certificate that fails
+            self.reasons.append(f"siphon rejected: {why}")
+        return ok
+
     def dead_by_siphon(self, found: set[str]) -> tuple | None:
         """A transition never enabled, from the largest siphon empty at the start (re-checked), or None."""
         siphon, dead = empty_siphon(self.net)
         dead = [t for t in dead if t not in found]  # one that fired is no counter-example (and cannot be dead)
         if not dead:
             return None
-        ok, why = check_siphon(self.net, siphon, dead[:1])
-        if not ok:  # pragma: no cover - built to pass: never answer on a certificate that fails
-            self.reasons.append(f"siphon rejected: {why}")
+        if not self.siphon_holds(self.net, siphon, dead[0]):
             return None
         return Verdict.FALSE, "structural", Evidence(
-            "structural", f"the places {', '.join(siphon[:5])}{' ...' if len(siphon) > 5 else ''} ({len(siphon):,}) "
+            "structural", f"the places {_listed(siphon)} "
             f"form a siphon empty at the start: it stays empty, so {dead[0]} (an input in it) never fires "
             "(re-checked: every transition that outputs into it takes from it)",
             certificate={"siphon": siphon, "never_fires": dead[0], "dead_transitions": len(dead)}), ""
@@ -516,13 +521,11 @@ class _Run:
             siphon, dead = empty_siphon(net, m)
             if not dead:
                 return None
-            ok, why = check_siphon(net.with_initial(m), siphon, dead[:1])
-            if not ok:  # pragma: no cover - built to pass: never answer on a certificate that fails
-                self.reasons.append(f"siphon rejected: {why}")
+            if not self.siphon_holds(net.with_initial(m), siphon, dead[0]):
                 return None
             return Verdict.FALSE, "structural", Evidence(
-                "trace", f"after {len(trace)} firing(s) (replayed on the kernel) the places {', '.join(siphon[:5])}"
-                f"{' ...' if len(siphon) > 5 else ''} ({len(siphon):,}) form an empty siphon: it stays empty, so "
+                "trace", f"after {len(trace)} firing(s) (replayed on the kernel) the places {_listed(siphon)} "
+                "form an empty siphon: it stays empty, so "
                 f"{dead[0]} (an input in it) never fires again: it is not live (re-checked: every transition that "
                 "outputs into the siphon takes from it)", trace,
                 {"siphon": siphon, "never_fires_again": dead[0], "dead_transitions": len(dead)}), ""
@@ -575,6 +578,11 @@ class _Run:
             "exhaustive", f"complete graph of {graph.n:,} markings: each of its {k:,} bottom component(s) enables every "
             f"one of the {len(net.transitions):,} transitions (components re-checked against scipy)",
             certificate={"states": graph.n, "edges": graph.edges, "components": ncomp, "bottom_components": k}), ""
+
+
+def _listed(places: list[str]) -> str:
+    """The first five places and how many there are, for an evidence's summary."""
+    return f"{', '.join(places[:5])}{' ...' if len(places) > 5 else ''} ({len(places):,})"
 
 
 def _markings(net, idx: list[int]) -> list[tuple[int, ...]]:
