@@ -220,8 +220,9 @@ class _Run:
               sees: Callable[[np.ndarray, np.ndarray], list[str]] | None = None) -> str:
         """Targeted search for the keys random walks missed: best-first search towards their disjunction.
 
-        Batches of :data:`_CHASE_BATCH` targets at a time. Every marking the search expands is
-        shown to ``sees`` (marking, enabled transitions -> the keys it settles), so one search
+        Batches of :data:`_CHASE_BATCH` targets at a time. Every marking the search expands, and
+        the one it ends at, is shown to ``sees`` (marking, enabled transitions -> the keys it
+        settles; without it, a key settles where its target holds at the end), so one search
         settles whatever it passes by, not only its goal; it stops when its batch is settled.
         Each key gets the firing sequence to the marking that settles it (``then``: key -> a
         transition index appended, QuasiLiveness' firing itself), kept like a walk's and replayed
@@ -229,10 +230,11 @@ class _Run:
         """
         from pnrd_formal.check.best_first import search
 
+        from pnrd_formal.petri.firing import enabled_indices, fire_sequence
+
         net = self.net
         end = time.perf_counter() + max(0.0, seconds)
         left = [k for k in targets if k not in seen]
-        bounds = {k: bind(targets[k], net) for k in left}
         why = ""
 
         def settle(k: str, idx: list[int]) -> None:
@@ -253,17 +255,18 @@ class _Run:
                         open_.discard(k)
                 return not open_
 
-            goal = bind(BoolOp("or", tuple(targets[k] for k in batch)), net) if len(batch) > 1 else bounds[batch[0]]
+            goal = bind(BoolOp("or", tuple(targets[k] for k in batch)) if len(batch) > 1 else targets[batch[0]], net)
             share = (end - time.perf_counter()) / max(1, -(-len(left) // _CHASE_BATCH))
             ans = search(net, goal, deadline=time.perf_counter() + share,
                          max_bytes=min(self.session.limits.max_bytes, WALK_MAX_BYTES * 8), visit=visit)
-            if ans.answer.value == "reachable":
+            if ans.answer.value == "reachable":  # the markings before its end were expanded, so shown already
                 idx = [net.transition_index(t) for t in ans.evidence.trace]
-                marks = np.array([net.initial, *_markings(net, idx)], dtype=object)
-                for k in [k for k in left if k not in seen]:
-                    hit = np.flatnonzero(holds_many(bounds[k], marks))
-                    if hit.size:
-                        settle(k, idx[:int(hit[0])])
+                m = tuple(fire_sequence(net, net.initial, ans.evidence.trace))
+                got = sees(np.array(m, dtype=np.int64), np.array(enabled_indices(net, m), dtype=np.int64)) \
+                    if sees is not None else [k for k in want if bind(targets[k], net).holds(m)]
+                for k in got:
+                    if k in want:
+                        settle(k, idx)
             elif open_:  # the batch not settled: its keys go to the back of the line
                 why = f"best-first search: {ans.reason}"
                 rest = [k for k in left if k not in seen]
@@ -583,17 +586,6 @@ class _Run:
 def _listed(places: list[str]) -> str:
     """The first five places and how many there are, for an evidence's summary."""
     return f"{', '.join(places[:5])}{' ...' if len(places) > 5 else ''} ({len(places):,})"
-
-
-def _markings(net, idx: list[int]) -> list[tuple[int, ...]]:
-    """The markings after each firing of the transition indices ``idx`` from the initial marking (exact integers)."""
-    from pnrd_formal.petri.firing import fire_index
-
-    out, m = [], tuple(net.initial)
-    for j in idx:
-        m = fire_index(net, m, j)
-        out.append(m)
-    return out
 
 
 def _disabled_rows(net) -> list[StateFormula]:

@@ -20,11 +20,11 @@ one model a place.
 from __future__ import annotations
 
 import time
-from fractions import Fraction
-from math import lcm
 
 import numpy as np
 
+from pnrd_formal.check.certificate import deltas
+from pnrd_formal.check.state_equation import integer_scaling
 from pnrd_formal.petri.net import PetriNet
 
 #: denominators tried when rationalising an LP solution, smallest first
@@ -33,18 +33,12 @@ _DENOMINATORS = (1, 2, 3, 4, 6, 8, 12, 24, 60, 120, 1000)
 _MARGIN = 1e-6
 
 
-def _deltas(net: PetriNet) -> list[list[tuple[int, int]]]:
-    from pnrd_formal.check.certificate import deltas
-
-    return deltas(net)
-
-
 def check_cover(net: PetriNet, cover: list[dict[str, int]], k: int, places: list[str] | None = None
                 ) -> tuple[bool, str]:
     """Re-check a cover exactly: each y ≥ 0 integer with y·Δ_t ≤ 0 for every t, and every place of ``places``
     (default: all) has some y with y·m0 < (k + 1)·y_p. Returns ``(ok, first fault)``."""
     covered: set[int] = set()
-    delta = _deltas(net)
+    delta = deltas(net)
     for n, y in enumerate(cover):
         if not isinstance(y, dict):
             return False, f"vector {n} is not a mapping of places to weights"
@@ -71,9 +65,7 @@ def _integers(net: PetriNet, values: np.ndarray, delta, k: int, p: int) -> dict[
     vals = np.where(values > 1e-9, values, 0.0)
     support = np.flatnonzero(vals)
     for den in _DENOMINATORS:
-        fr = {int(i): Fraction(float(vals[i])).limit_denominator(den) for i in support}
-        common = lcm(*(f.denominator for f in fr.values())) if fr else 1
-        y = {i: int(f * common) for i, f in fr.items() if f > 0}
+        y = {i: v for i, v in integer_scaling(vals, support, den).items() if v > 0}
         if not y.get(p):
             continue
         if any(sum(y.get(i, 0) * c for i, c in d) > 0 for d in delta):
@@ -87,12 +79,12 @@ def bound_cover(net: PetriNet, k: int, *, deadline: float, places: list[str] | N
                 ) -> tuple[list[dict[str, int]] | None, str]:
     """Sub-invariants bounding every place of ``places`` (default: all) by ``k`` (see module doc).
 
-    Returns ``(cover, "")`` -- the vectors as {place: weight}, re-checked -- or ``(None, why)``
+    Returns ``(cover, "")`` -- the vectors as {place: weight}, each tested exactly -- or ``(None, why)``
     naming the first place left open (LP optimum too high, or the time limit).
     """
     from pnrd_formal.highs import highspy_module, quiet
 
-    delta = _deltas(net)
+    delta = deltas(net)
     P, T = len(net.places), len(net.transitions)
     if max((abs(c) for d in delta for _, c in d), default=0) > 2**53 or max(net.initial, default=0) > 2**53:
         return None, "weights or tokens beyond 2^53 (no floating-point LP)"
@@ -140,8 +132,5 @@ def bound_cover(net: PetriNet, k: int, *, deadline: float, places: list[str] | N
         total = sum(c * int(net.initial[i]) for i, c in y.items())
         covered |= {i for i, c in y.items() if total < (k + 1) * c}
         cover.append({net.places[i]: c for i, c in sorted(y.items())})
-    ok, why = check_cover(net, cover, k, None if places is None else places)
-    if not ok:  # pragma: no cover - each vector was checked as it was found
-        return None, f"cover rejected by the exact re-check: {why}"
-    return cover, ""
+    return cover, ""  # each vector passed the exact test as it was found; the caller re-checks the whole (check_cover)
 

@@ -235,6 +235,14 @@ def _farkas_lp(lp: _Net, rows: list[Row], deadline: float) -> tuple[str, np.ndar
     return st, np.asarray(h.getSolution().col_value)
 
 
+def integer_scaling(values: np.ndarray, support, den: int) -> dict[int, int]:
+    """The floats ``values[support]`` as fractions of denominator at most ``den`` (continued fractions), scaled by the
+    least common multiple of their denominators to integers: index -> integer (candidates for an exact check)."""
+    fr = {int(k): Fraction(float(values[k])).limit_denominator(den) for k in support}
+    common = lcm(*(f.denominator for f in fr.values())) if fr else 1
+    return {k: int(f * common) for k, f in fr.items()}
+
+
 def _rationalise(net: PetriNet, m0, rows: list[Row], values: np.ndarray, delta) -> tuple[list[int], list[int]] | None:
     """Integer multipliers from the LP's floats that pass the exact check, or None."""
     R = len(rows)
@@ -246,11 +254,9 @@ def _rationalise(net: PetriNet, m0, rows: list[Row], values: np.ndarray, delta) 
     for scale_by in (1.0, float(vals[support].min())):
         scaled = vals / scale_by
         for den in _DENOMINATORS:
-            fr = {int(k): Fraction(float(scaled[k])).limit_denominator(den) for k in support}
-            common = lcm(*(f.denominator for f in fr.values())) if fr else 1
             ints = [0] * len(vals)
-            for k, f in fr.items():
-                ints[k] = max(0, int(f * common))
+            for k, v in integer_scaling(scaled, support, den).items():
+                ints[k] = max(0, v)
             lam, mu = ints[:R], ints[R:]
             if check_system(net, m0, rows, lam, mu, delta)[0]:
                 return lam, mu
