@@ -107,7 +107,7 @@ def prove(net: PetriNet, target: Bound, *, deadline: float, limits: CheckLimits 
           memo: dict[str, Any] | None = None) -> ReachAnswer:
     """The registry's interface (:mod:`pnrd_formal.check.methods`): a Parikh vector per linear system, realised."""
     from pnrd_formal.check.certificate import check_trace
-    from pnrd_formal.check.state_equation import _model
+    from pnrd_formal.check.state_equation import lp_model
 
     t0 = time.perf_counter()
 
@@ -121,7 +121,7 @@ def prove(net: PetriNet, target: Bound, *, deadline: float, limits: CheckLimits 
         systems = dnf(target)
     except NotLinear as exc:
         return unknown(f"the target is not linear: {exc}")
-    lp = _model(memo, net)
+    lp = lp_model(memo, net)
     if lp.too_big or lp.exact_only:
         return unknown(lp.too_big or "numbers beyond 2^53 (no floating-point MILP)")
     limits = limits or CheckLimits()

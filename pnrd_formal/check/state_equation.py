@@ -93,7 +93,9 @@ class _Net:
         return 64 * (len(self.I) + self.P + self.T + rows * self.P)
 
 
-def _model(memo: dict[str, Any] | None, net: PetriNet) -> _Net:
+def lp_model(memo: dict[str, Any] | None, net: PetriNet) -> _Net:
+    """The net's state equation as arrays, kept in the caller's ``memo`` for the next question on the same net (the
+    Parikh realisation's integer program reads the same arrays)."""
     if memo is None:
         return _Net(net)
     got = memo.get("state-equation")
@@ -362,7 +364,7 @@ def prove(net: PetriNet, target: Bound, *, deadline: float, limits: CheckLimits 
         systems = dnf(target)
     except NotLinear as exc:
         return unknown(str(exc))
-    lp = _model(memo, net)
+    lp = lp_model(memo, net)
     if lp.too_big:
         return unknown(lp.too_big)
     need = lp.bytes_estimate(max(len(s) for s in systems) + max_traps if systems else 1)
@@ -426,7 +428,7 @@ def max_tokens(net: PetriNet, places: list[int], *, deadline: float, memo: dict[
 
     A float, a hint only: the bound it suggests is proved by :func:`prove` on ``tokens ≥ k + 1``.
     """
-    lp = _model(memo, net)
+    lp = lp_model(memo, net)
     if lp.too_big or lp.exact_only:
         return lp.too_big or "numbers beyond 2^53 (no floating-point LP)", None
     weights: dict[int, float] = {}
